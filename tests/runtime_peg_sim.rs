@@ -2,9 +2,11 @@
 //! targets are reached, runs are deterministic, and an unreachable target or a push into
 //! the grasp ends in a safe stop with a stated reason.
 
+use reorient::control::Gains;
 use reorient::plan::{Pose, Strategy};
 use reorient::runtime::StopReason;
-use reorient::runtime::peg_sim::{CycleRecord, PegSim, PegSimConfig, Sensing};
+use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
+use reorient::runtime::{LoopCommand, Telemetry};
 use reorient::scan::sim::SimConfig;
 
 /// A target one arc away: a turn by `sweep_deg` about the locus point that a push at
@@ -56,10 +58,7 @@ fn two_runs_with_the_same_settings_publish_identical_telemetry() {
         let mut sim = PegSim::new(config).unwrap();
         let sub = sim.telemetry.subscribe(1 << 16);
         let summary = sim.run();
-        (
-            summary,
-            sub.receiver.try_iter().collect::<Vec<CycleRecord>>(),
-        )
+        (summary, sub.receiver.try_iter().collect::<Vec<Telemetry>>())
     };
     let (a, ta) = run();
     let (b, tb) = run();
@@ -115,4 +114,105 @@ fn the_tactile_loop_pushes_the_peg_to_a_target_along_its_axis() {
             "{summary:?}"
         );
     }
+}
+
+/// Counts of each kind of record, in the order of `Telemetry`'s variants.
+fn kinds(records: &[Telemetry]) -> [usize; 7] {
+    let mut n = [0; 7];
+    for r in records {
+        n[match r {
+            Telemetry::Frame(_) => 0,
+            Telemetry::Pose(_) => 1,
+            Telemetry::Cycle(_) => 2,
+            Telemetry::Plan(_) => 3,
+            Telemetry::Truth(_) => 4,
+            Telemetry::Status(_) => 5,
+            Telemetry::Stopped(_) => 6,
+        }] += 1;
+    }
+    n
+}
+
+#[test]
+fn a_tactile_run_publishes_every_stage_and_one_stop() {
+    let mut config = PegSimConfig {
+        sensing: Sensing::Tactile(SimConfig::seeded(7)),
+        ..PegSimConfig::default()
+    };
+    config.reorient.strategy = Strategy::OneStep;
+    config.target = Pose::new(config.start.position.x + 4.0, config.start.position.y, 0.0);
+    let mut sim = PegSim::new(config).unwrap();
+    let sub = sim.telemetry.subscribe(1 << 18);
+    let summary = sim.run();
+    let records: Vec<Telemetry> = sub.receiver.try_iter().collect();
+    let [frames, poses, cycles, plans, truths, status, stops] = kinds(&records);
+    assert_eq!(stops, 1, "{summary:?}");
+    assert_eq!(frames, poses, "one pose record per frame");
+    assert!(
+        cycles > 50 && frames >= cycles,
+        "{frames} frames, {cycles} cycles"
+    );
+    assert!(plans >= 1 && truths >= cycles && status >= 1);
+    // Time never runs backwards in the stream.
+    assert!(records.windows(2).all(|w| w[0].time() <= w[1].time()));
+    let Some(Telemetry::Stopped(last)) = records.last() else {
+        panic!("the stream ends with the stop");
+    };
+    assert_eq!(last.reason, summary.stop_reason);
+}
+
+#[test]
+fn pause_holds_the_peg_and_resume_goes_on() {
+    let mut config = tight(PegSimConfig::default());
+    config.target = one_arc_target(&config, -1.0, -3.0, 20.0);
+    let mut sim = PegSim::new(config).unwrap();
+    for _ in 0..50 {
+        assert!(sim.cycle().is_none());
+    }
+    sim.command(LoopCommand::Pause).unwrap();
+    // Let the axes come to rest, then the peg must not move.
+    for _ in 0..30 {
+        let r = sim.cycle();
+        assert!(r.is_none(), "{r:?}");
+    }
+    let held = sim.pose();
+    for _ in 0..100 {
+        assert!(sim.cycle().is_none(), "a pause is no stop");
+    }
+    let after = sim.pose();
+    assert!(
+        (after.position - held.position).norm() < 1e-6 && (after.angle - held.angle).abs() < 1e-9,
+        "the peg moved while paused: {held:?} → {after:?}"
+    );
+    sim.command(LoopCommand::Resume).unwrap();
+    assert!(sim.run().reached);
+}
+
+#[test]
+fn operator_commands_are_checked_and_stops_are_stated() {
+    let mut config = PegSimConfig::default();
+    config.target = one_arc_target(&config, -1.0, -3.0, 20.0);
+    let mut sim = PegSim::new(config.clone()).unwrap();
+    let nan = Gains {
+        k_phi: f64::NAN,
+        k_d: -0.1,
+        k_i: None,
+    };
+    assert!(sim.command(LoopCommand::SetGains(nan)).is_err());
+    assert!(
+        sim.command(LoopCommand::SetTarget(Pose::new(f64::NAN, 0.0, 0.0)))
+            .is_err()
+    );
+    assert!(
+        sim.command(LoopCommand::SetThreshold(40)).is_err(),
+        "ideal sensing has no threshold"
+    );
+    for _ in 0..20 {
+        sim.cycle();
+    }
+    sim.command(LoopCommand::EmergencyStop).unwrap();
+    assert_eq!(sim.cycle(), Some(StopReason::EmergencyStop));
+    let mut sim = PegSim::new(config).unwrap();
+    sim.command(LoopCommand::Quit).unwrap();
+    assert_eq!(sim.run().stop_reason, StopReason::OperatorQuit);
 }

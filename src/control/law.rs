@@ -173,6 +173,11 @@ impl PushLaw {
         (self.phi_ref, self.theta_ss)
     }
 
+    /// The gains.
+    pub fn gains(&self) -> Gains {
+        self.gains
+    }
+
     /// The saturation limit in rad.
     pub fn limit(&self) -> f64 {
         self.limit

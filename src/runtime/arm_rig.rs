@@ -128,6 +128,11 @@ impl ArmRig {
         self.tip(self.true_joints()) - before
     }
 
+    /// The board's lifecycle state.
+    pub fn lifecycle(&self) -> crate::arm::board::Lifecycle {
+        self.board.lifecycle()
+    }
+
     /// Stop both axes smoothly (best effort: a stop that fails leaves the watchdog to do it).
     pub fn stop(&mut self) {
         let _ = self.board.stop(AxisSet::BOTH, StopKind::Smooth);

@@ -2,6 +2,7 @@
 //!
 //! - clocks: real time, and the virtual lockstep clock of tests and fast simulation (the
 //!   scanners' [`crate::scan::clock`], re-exported);
+//! - [`stream`]: the records every stage publishes, and the operator's commands;
 //! - [`telemetry`]: publish every stage's output to observers that never block the loop
 //!   (a lagging observer loses its oldest records, and counts them);
 //! - [`supervisor`]: the stop conditions — lost contact, low pose confidence, sensor
@@ -9,13 +10,16 @@
 //!   reached — each a stated [`StopReason`].
 
 pub mod arm_rig;
+pub mod live;
 pub mod peg_sim;
 pub mod reorient;
+pub mod stream;
 pub mod supervisor;
 pub mod table_sim;
 pub mod telemetry;
 
 /// The clocks are the scanners' (`scan::clock`): one notion of time for the whole loop.
 pub use crate::scan::clock::{Clock, RealClock, VirtualClock};
+pub use stream::{LoopCommand, Telemetry};
 pub use supervisor::{Observations, StopReason, Supervisor, SupervisorConfig};
 pub use telemetry::{TelemetryBus, TelemetrySubscriber};

@@ -18,6 +18,10 @@ use std::sync::{Arc, Mutex};
 
 use super::arm_rig::ArmRig;
 use super::reorient::{Decision, PegObservation, ReorientConfig, Reorienter};
+use super::stream::{
+    CycleRecord, FrameRecord, LoopCommand, PlanRecord, PoseRecord, StatusRecord, StoppedRecord,
+    Telemetry, TruthRecord, pose_array,
+};
 use super::supervisor::{Observations, StopReason, Supervisor, SupervisorConfig};
 use super::telemetry::TelemetryBus;
 use crate::arm::cartesian::CartesianConfig;
@@ -31,6 +35,9 @@ use crate::tactile::{ContactImage, PoseConfig, PoseEstimator};
 use crate::world::SlidingBody;
 use crate::world::peg::InGraspPeg;
 use crate::world::{SlidingWorld, WorldError};
+
+/// Seconds between status records.
+const STATUS_PERIOD_S: f64 = 0.1;
 
 /// How the loop sees the peg.
 #[derive(Debug, Clone, PartialEq)]
@@ -95,21 +102,6 @@ pub enum SimError {
     Scanner(String),
 }
 
-/// One control cycle, as published.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct CycleRecord {
-    pub t: f64,
-    pub pose: [f64; 3],
-    pub tip: [f64; 2],
-    pub phi: f64,
-    pub d: f64,
-    pub h: f64,
-    pub theta: f64,
-    pub saturated: bool,
-    pub segment: usize,
-    pub segments: usize,
-}
-
 /// The summary a headless run prints.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunSummary {
@@ -138,7 +130,14 @@ pub struct PegSim {
     supervisor: Supervisor,
     clock: VirtualClock,
     tactile: Option<TactileChain>,
-    pub telemetry: TelemetryBus<CycleRecord>,
+    pub telemetry: TelemetryBus<Telemetry>,
+    /// The arm is held; the loop keeps observing.
+    paused: bool,
+    /// The plan last published, to publish each new one once.
+    published_plan: Option<crate::plan::Plan>,
+    last_status_at: Option<f64>,
+    stop_published: bool,
+    run_started_at: f64,
     cycles: u64,
     saturated: u64,
     max_theta: f64,
@@ -174,6 +173,11 @@ impl PegSim {
             clock,
             tactile,
             telemetry: TelemetryBus::new(),
+            paused: false,
+            published_plan: None,
+            last_status_at: None,
+            stop_published: false,
+            run_started_at: 0.0,
             cycles: 0,
             saturated: 0,
             max_theta: 0.0,
@@ -210,9 +214,17 @@ impl PegSim {
                     *truth = self.world.pose;
                 }
                 let frame = next_frame(&mut chain.scanner)?;
+                let now = self.clock.now_s();
+                self.telemetry
+                    .publish(&Telemetry::Frame(FrameRecord::of_frame(&frame, now)));
                 let bits = (0..frame.taxel_count()).map(|k| frame.is_on(k)).collect();
                 let image = ContactImage::from_bits(bits).map_err(|e| e.to_string())?;
-                let Ok(seen) = chain.estimator.estimate(&image) else {
+                let result = chain.estimator.estimate(&image);
+                self.telemetry
+                    .publish(&Telemetry::Pose(PoseRecord::of_result(
+                        now, frame.seq, &result,
+                    )));
+                let Ok(seen) = result else {
                     return Ok(None);
                 };
                 let to_centre = seen.centre_of_pressure - contact;
@@ -254,6 +266,21 @@ impl PegSim {
         if let Some(reason) = self.supervisor.stopped() {
             return Some(reason.clone());
         }
+        let reason = self.control_period();
+        self.publish_truth_and_status();
+        if let Some(reason) = &reason
+            && !self.stop_published
+        {
+            self.stop_published = true;
+            self.telemetry.publish(&Telemetry::Stopped(StoppedRecord {
+                t: self.now(),
+                reason: reason.clone(),
+            }));
+        }
+        reason
+    }
+
+    fn control_period(&mut self) -> Option<StopReason> {
         let dt = self.config.control_dt;
         let mut seen = Observations {
             now: self.now(),
@@ -262,31 +289,30 @@ impl PegSim {
             confidence: Some(1.0),
             ..Observations::default()
         };
-        let observation = match self.observe() {
-            Ok(Some((o, confidence))) => {
-                seen.confidence = Some(confidence);
-                o
-            }
+        let (observation, confidence) = match self.observe() {
+            Ok(Some(seen_now)) => seen_now,
             Ok(None) => {
                 // No pose in this frame: hold the arm for the period and let the
                 // supervisor count it.
                 seen.contact_seen = Some(false);
                 seen.confidence = None;
-                self.stop_axes();
-                if let Err(e) = self.physics(dt) {
-                    seen.workspace_violation = Some(e.to_string());
-                }
-                return self.supervise(&seen);
+                return self.hold(dt, seen);
             }
             Err(e) => {
                 seen.sensor_error = Some(e);
                 return self.supervise(&seen);
             }
         };
+        seen.confidence = Some(confidence);
+        if self.paused {
+            return self.hold(dt, seen);
+        }
         // The supervisor judges the target on the true pose; the sequencer on what it sees.
         let (dp, da) = self.world.pose.error_to(&self.reorienter.target());
         seen.target_error = Some((dp, da.to_degrees()));
-        match self.reorienter.update(&observation, dt) {
+        let decision = self.reorienter.update(&observation, dt);
+        self.publish_plan_if_new();
+        match decision {
             Decision::Finished { .. } => return self.supervise(&seen),
             Decision::NoPlan(message) => {
                 self.stop_axes();
@@ -308,11 +334,14 @@ impl PegSim {
                     seen.board_error = Some(e.to_string());
                     return self.supervise(&seen);
                 }
-                let p = observation.pose;
                 let tip = observation.estimator.contact;
-                self.telemetry.publish(&CycleRecord {
+                let gains = self
+                    .reorienter
+                    .gains()
+                    .map_or([f64::NAN; 3], |g| [g.k_phi, g.k_d, g.k_i.unwrap_or(0.0)]);
+                self.telemetry.publish(&Telemetry::Cycle(CycleRecord {
                     t: self.now(),
-                    pose: [p.position.x, p.position.y, p.angle],
+                    pose: pose_array(&observation.pose),
                     tip: [tip.x, tip.y],
                     phi: state.phi,
                     d: state.d,
@@ -321,17 +350,138 @@ impl PegSim {
                     saturated: command.saturated,
                     segment,
                     segments,
-                });
+                    progress: state.progress,
+                    v0: speed,
+                    gains,
+                    direction: [direction.x, direction.y],
+                    confidence,
+                    latency_s: None,
+                }));
             }
         }
-        if let Err(e) = self.physics(dt) {
+        if let Err(e) = self.physics(dt, false) {
             seen.workspace_violation = Some(e.to_string());
         }
         self.supervise(&seen)
     }
 
+    /// Hold the arm for the period: the world still runs (the axes decelerate).
+    fn hold(&mut self, dt: f64, mut seen: Observations) -> Option<StopReason> {
+        self.stop_axes();
+        if let Err(e) = self.physics(dt, true) {
+            seen.workspace_violation = Some(e.to_string());
+        }
+        self.supervise(&seen)
+    }
+
+    fn publish_plan_if_new(&mut self) {
+        let Some((plan, _)) = self.reorienter.current_plan() else {
+            return;
+        };
+        if self.published_plan.as_ref() != Some(plan) {
+            let record = PlanRecord::of_plan(self.clock.now_s(), plan);
+            self.published_plan = Some(plan.clone());
+            self.telemetry.publish(&Telemetry::Plan(record));
+        }
+    }
+
+    /// The world's truth every cycle; the loop's health every 100 ms.
+    fn publish_truth_and_status(&mut self) {
+        let now = self.now();
+        let pose = self.world.pose;
+        let tip = self.arm.tip(self.arm.true_joints());
+        self.telemetry.publish(&Telemetry::Truth(TruthRecord {
+            t: now,
+            pose: pose_array(&pose),
+            tip: [tip.x, tip.y],
+            outline: self
+                .config
+                .peg
+                .outline(&pose)
+                .iter()
+                .map(|p| [p.x, p.y])
+                .collect(),
+        }));
+        if self
+            .last_status_at
+            .is_some_and(|t| now - t < STATUS_PERIOD_S)
+        {
+            return;
+        }
+        self.last_status_at = Some(now);
+        let (scanner, frames) = match &self.tactile {
+            Some(chain) => (
+                format!("sim: {:?}", chain.scanner.state()).to_lowercase(),
+                chain.scanner.stats().frames,
+            ),
+            None => ("ideal (no scanner)".to_owned(), self.cycles),
+        };
+        let status = StatusRecord {
+            t: now,
+            scanner,
+            board: format!("sim: {:?}", self.arm.lifecycle()).to_lowercase(),
+            frames,
+            scan_rate_hz: 1.0 / self.config.control_dt,
+            latency_median_s: None,
+            latency_p99_s: None,
+            dropped_frames: 0,
+            lost_frames: 0,
+            paused: self.paused,
+            telemetry_dropped: 0,
+        };
+        self.telemetry.publish(&Telemetry::Status(status));
+    }
+
+    /// Obey the operator. Errors (a gain that is not finite, a threshold the scanner
+    /// refuses) change nothing.
+    pub fn command(&mut self, command: LoopCommand) -> Result<(), String> {
+        match command {
+            LoopCommand::Pause => {
+                self.paused = true;
+                self.stop_axes();
+            }
+            LoopCommand::Resume => self.paused = false,
+            LoopCommand::SetTarget(target) => {
+                if !(target.position.iter().all(|v| v.is_finite()) && target.angle.is_finite()) {
+                    return Err("the target must be finite".into());
+                }
+                self.reorienter.set_target(target);
+            }
+            LoopCommand::SetStrategy(strategy) => self.reorienter.set_strategy(strategy),
+            LoopCommand::SetGains(gains) => self.reorienter.set_gains(gains)?,
+            LoopCommand::SetThreshold(level) => match self.tactile.as_mut() {
+                Some(chain) => chain
+                    .scanner
+                    .set_threshold(level)
+                    .map_err(|e| e.to_string())?,
+                None => return Err("ideal sensing has no threshold".into()),
+            },
+            LoopCommand::EmergencyStop => {
+                self.stop_axes();
+                self.supervisor.stop(StopReason::EmergencyStop);
+            }
+            LoopCommand::Quit => {
+                self.stop_axes();
+                self.supervisor.stop(StopReason::OperatorQuit);
+            }
+        }
+        Ok(())
+    }
+
+    /// Why the run stopped, if it has.
+    pub fn stopped(&self) -> Option<StopReason> {
+        self.supervisor.stopped().cloned()
+    }
+
+    /// Whether the arm is held by the operator.
+    pub fn is_paused(&self) -> bool {
+        self.paused
+    }
+
     /// Run the board and the world for `dt`: the world follows the tip's true motion.
-    fn physics(&mut self, dt: f64) -> Result<(), WorldError> {
+    /// `holding`: the axes are stopping, and a pusher that drifts off the peg while they
+    /// decelerate (the two axes do not stop in step) leaves it where it is.
+    fn physics(&mut self, dt: f64, holding: bool) -> Result<(), WorldError> {
         let h = dt / self.config.physics_substeps as f64;
         for _ in 0..self.config.physics_substeps {
             let v = self.arm.advance(h) / h;
@@ -339,7 +489,7 @@ impl PegSim {
                 Ok(_) => {}
                 // A servo on whole counts backs off by a count now and then: the peg stays
                 // and the next forward step closes the gap.
-                Err(WorldError::ContactLost(_)) if v.norm() < 1.0 => {}
+                Err(WorldError::ContactLost(_)) if holding || v.norm() < 1.0 => {}
                 Err(e) => return Err(e),
             }
             self.clock.advance(h);
@@ -366,11 +516,34 @@ impl PegSim {
 
     /// Run until the supervisor stops the loop.
     pub fn run(&mut self) -> RunSummary {
-        let reason = loop {
-            if let Some(reason) = self.cycle() {
-                break reason;
-            }
-        };
+        while self.cycle().is_none() {}
+        self.summary()
+    }
+
+    /// Start a new run from where the peg is after a stop (not after an emergency stop,
+    /// which only a new simulation clears).
+    pub fn rearm(&mut self) {
+        if matches!(self.supervisor.stopped(), Some(StopReason::EmergencyStop)) {
+            return;
+        }
+        self.supervisor.rearm(self.now());
+        self.stop_published = false;
+        self.paused = false;
+        self.cycles = 0;
+        self.saturated = 0;
+        self.max_theta = 0.0;
+        self.run_started_at = self.now();
+    }
+
+    /// The run so far: how it ended (or `Timeout` at the current time if it has not).
+    pub fn summary(&self) -> RunSummary {
+        let reason = self
+            .supervisor
+            .stopped()
+            .cloned()
+            .unwrap_or(StopReason::Timeout {
+                after_s: self.now() - self.run_started_at,
+            });
         let p = self.world.pose;
         let target = self.reorienter.target();
         RunSummary {
@@ -380,7 +553,7 @@ impl PegSim {
                 y_mm: target.position.y - p.position.y,
                 angle_deg: wrap_angle(target.angle - p.angle).to_degrees(),
             },
-            duration_s: self.now(),
+            duration_s: self.now() - self.run_started_at,
             max_abs_theta_deg: self.max_theta.to_degrees(),
             saturated_fraction: if self.cycles > 0 {
                 self.saturated as f64 / self.cycles as f64

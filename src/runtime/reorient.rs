@@ -140,6 +140,42 @@ impl Reorienter {
     /// Set a new target (the next plan starts from wherever the peg is).
     pub fn set_target(&mut self, target: Pose) {
         self.target = target;
+        self.forget_plan();
+    }
+
+    /// Plan by `strategy` from now on (the next plan starts from wherever the peg is).
+    pub fn set_strategy(&mut self, strategy: Strategy) {
+        self.config.strategy = strategy;
+        self.forget_plan();
+    }
+
+    /// Track with fixed `gains` from now on: the segment being tracked keeps its place
+    /// and its integral state.
+    pub fn set_gains(&mut self, gains: Gains) -> Result<(), String> {
+        // The same checks as gains given on the command line: each finite.
+        let values: Vec<f64> = gains.row().iter().copied().collect();
+        Gains::from_slice(&values).map_err(|e| e.to_string())?;
+        self.config.gains = GainDesign::Fixed(gains);
+        if let Some(t) = self.tracking.take() {
+            let h = t.h;
+            let mut tracking = self.track(t.plan, t.index)?;
+            tracking.h = h;
+            self.tracking = Some(tracking);
+        }
+        Ok(())
+    }
+
+    /// The settings in force.
+    pub fn config(&self) -> &ReorientConfig {
+        &self.config
+    }
+
+    /// The gains of the segment being tracked.
+    pub fn gains(&self) -> Option<Gains> {
+        self.tracking.as_ref().map(|t| t.law.gains())
+    }
+
+    fn forget_plan(&mut self) {
         self.tracking = None;
         self.replans = 0;
     }

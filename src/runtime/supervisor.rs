@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 /// Why the loop stopped.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 #[serde(tag = "reason", rename_all = "snake_case")]
 pub enum StopReason {
     /// The peg is at the target within the tolerances.
@@ -30,6 +30,8 @@ pub enum StopReason {
     Timeout { after_s: f64 },
     /// The operator's emergency stop.
     EmergencyStop,
+    /// The operator ended the run.
+    OperatorQuit,
 }
 
 impl std::fmt::Display for StopReason {
@@ -56,6 +58,7 @@ impl std::fmt::Display for StopReason {
             StopReason::NoPlan { message } => write!(f, "no plan: {message}"),
             StopReason::Timeout { after_s } => write!(f, "time limit reached after {after_s:.1} s"),
             StopReason::EmergencyStop => write!(f, "emergency stop"),
+            StopReason::OperatorQuit => write!(f, "the operator ended the run"),
         }
     }
 }
@@ -119,6 +122,8 @@ pub struct Supervisor {
     no_contact: u32,
     doubtful: u32,
     stopped: Option<StopReason>,
+    /// When the current run began (s), for the time limit.
+    started_at: f64,
 }
 
 impl Supervisor {
@@ -128,7 +133,14 @@ impl Supervisor {
             no_contact: 0,
             doubtful: 0,
             stopped: None,
+            started_at: 0.0,
         }
+    }
+
+    /// Clear the latched stop for a new run beginning at `now` (s).
+    pub fn rearm(&mut self, now: f64) {
+        *self = Self::new(self.config);
+        self.started_at = now;
     }
 
     /// The reason the loop stopped, if it has.
@@ -189,7 +201,7 @@ impl Supervisor {
             Some(StopReason::SensorSilent {
                 for_s: seen.now - seen.last_frame_at.unwrap_or(0.0),
             })
-        } else if seen.now > c.time_limit_s {
+        } else if seen.now - self.started_at > c.time_limit_s {
             Some(StopReason::Timeout { after_s: seen.now })
         } else if let Some((dp, da)) = seen.target_error
             && dp <= c.position_tolerance_mm
