@@ -1,4 +1,4 @@
-//! `reorient scan` and `reorient run --headless`: statistics of each backend as one JSON
+//! `reorient scan`: statistics of each backend as one JSON
 //! document, a recording replayed to the same statistics, a serial emulator end to end,
 //! and clear refusals of bad input.
 
@@ -85,7 +85,7 @@ fn serial_end_to_end_against_the_emulator() {
     let recording = dir.path().join("serial.jsonl");
     let recording = recording.to_str().unwrap();
     let doc = reorient_json(&format!(
-        "run --headless --sensor serial:{}@1000000 --frames 30 --rate 100 --record {recording} --json",
+        "scan --sensor serial:{}@1000000 --frames 30 --rate 100 --record {recording} --json",
         path.trim()
     ));
     let _ = child.kill();
@@ -130,7 +130,6 @@ fn bad_input_is_refused_clearly() {
         "scan --sensor replay:x --speed 0",
         "--speed must be a positive",
     );
-    assert_refused("run --frames 3", "pass --headless");
     // the hardware ports: not built in, or built in and absent (no such hardware here)
     if cfg!(feature = "gpio") {
         assert_refused(

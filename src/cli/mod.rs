@@ -1,5 +1,7 @@
 //! Subcommands of `reorient`: one file each, printing and argument handling only.
 
+use std::process::ExitCode;
+
 use clap::{Parser, Subcommand};
 
 pub mod arm;
@@ -19,6 +21,7 @@ pub mod plot;
 pub mod poles;
 pub mod pose;
 mod pose_overlay;
+pub mod run;
 pub mod scan;
 mod shape;
 pub mod simulate;
@@ -54,13 +57,14 @@ pub enum Command {
     /// The peg's pose in the grasp from 44×44 tactile images (thesis appendix 2.4).
     Pose(pose::PoseArgs),
     Scan(scan::ScanArgs),
-    Run(scan::RunArgs),
+    Run(run::RunArgs),
     Calibrate(calibrate::CalibrateArgs),
 }
 
-/// Run the chosen subcommand.
-pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {
+/// Run the chosen subcommand; the process's exit status.
+pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
+    let done = |result: anyhow::Result<()>| result.map(|()| ExitCode::SUCCESS);
+    done(match cli.command {
         Command::Locus(args) => locus::run(&args),
         Command::Emulate(args) => emulate::run(args),
         Command::Decode(args) => decode::run(args),
@@ -71,7 +75,15 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Arm(args) => arm::run(&args),
         Command::Pose(args) => pose::run(&args),
         Command::Scan(args) => scan::run(args),
-        Command::Run(args) => scan::run_headless(args),
+        Command::Run(args) => {
+            return run::run(&args).map(|reached| {
+                if reached {
+                    ExitCode::SUCCESS
+                } else {
+                    ExitCode::from(run::EXIT_NOT_REACHED)
+                }
+            });
+        }
         Command::Calibrate(args) => calibrate::run(args),
-    }
+    })
 }

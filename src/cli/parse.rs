@@ -5,6 +5,7 @@
 use nalgebra::Complex;
 
 use reorient::control::Gains;
+use reorient::plan::Pose;
 
 /// Parse a comma-separated list of finite numbers, e.g. `-10,-0.7`.
 pub fn finite_list(text: &str) -> Result<Vec<f64>, String> {
@@ -31,6 +32,18 @@ pub fn point(text: &str) -> Result<[f64; 2], String> {
     match finite_list(text)?.as_slice() {
         [x, y] => Ok([*x, *y]),
         _ => Err(format!("`{text}` must be two numbers `X,Y`")),
+    }
+}
+
+/// Parse a pose `X,Y,DEG` (mm, mm, degrees) into a [`Pose`] (radians); `what` names the
+/// argument in the message.
+pub fn pose(text: &str, what: &str) -> anyhow::Result<Pose> {
+    match finite_list(text)
+        .map_err(|e| anyhow::anyhow!("{what}: {e}"))?
+        .as_slice()
+    {
+        [x, y, deg] => Ok(Pose::new(*x, *y, deg.to_radians())),
+        _ => anyhow::bail!("{what} `{text}` must be X,Y,DEG"),
     }
 }
 

@@ -15,7 +15,7 @@ use reorient::world::peg::{InGraspPeg, pad_side};
 use serde_json::json;
 
 use super::output::{emit, emit_json};
-use super::parse::finite_list;
+use super::parse::{finite_list, pose};
 use super::plan_plot;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -88,16 +88,6 @@ pub struct PlanArgs {
     /// Draw the pad, the peg at each step, the arcs and their centres as SVG.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
-}
-
-fn pose(text: &str, what: &str) -> Result<Pose> {
-    match finite_list(text)
-        .map_err(|e| anyhow!("{what}: {e}"))?
-        .as_slice()
-    {
-        [x, y, deg] => Ok(Pose::new(*x, *y, deg.to_radians())),
-        _ => bail!("{what} `{text}` must be X,Y,DEG"),
-    }
 }
 
 /// The peg's outline at `pose` (peg frame: centre at the origin, axis along x).
@@ -174,12 +164,7 @@ pub fn run(args: &PlanArgs) -> Result<()> {
             RadiusRule::Ratio(args.radius_ratio)
         },
     };
-    let strategy = match args.strategy {
-        StrategyArg::Tangent => Strategy::Tangent,
-        StrategyArg::Bisect => Strategy::Bisect,
-        StrategyArg::Peg3 => Strategy::Peg3,
-        StrategyArg::OneStep => Strategy::OneStep,
-    };
+    let strategy = Strategy::from(args.strategy);
     let plans = if via.is_empty() {
         plan(strategy, &start, &target, &request)?
     } else {

@@ -1,4 +1,4 @@
-//! `reorient scan` (and `reorient run --headless`): acquire frames from any sensor backend
+//! `reorient scan`: acquire frames from any sensor backend
 //! and print their statistics; optionally record them. Argument handling and printing
 //! only; the acquisition is `reorient::scan`.
 
@@ -92,24 +92,6 @@ pub struct ScanArgs {
 pub enum ModeArg {
     Bits,
     Raw,
-}
-
-/// `reorient run`: the closed loop. For now only `--headless`, which acquires and prints
-/// frame statistics exactly as `reorient scan` (the dashboard and the loop come later).
-#[derive(Debug, Args)]
-pub struct RunArgs {
-    /// Run without the dashboard (required until the dashboard exists).
-    #[arg(long)]
-    pub headless: bool,
-    #[command(flatten)]
-    pub scan: ScanArgs,
-}
-
-pub fn run_headless(args: RunArgs) -> anyhow::Result<()> {
-    if !args.headless {
-        bail!("the dashboard of `reorient run` is not built yet: pass --headless");
-    }
-    run(args.scan)
 }
 
 pub fn run(args: ScanArgs) -> anyhow::Result<()> {

@@ -13,6 +13,7 @@ pub mod arm_rig;
 pub mod live;
 pub mod peg_sim;
 pub mod reorient;
+pub mod settings;
 pub mod stream;
 pub mod supervisor;
 pub mod table_sim;

@@ -1,0 +1,305 @@
+//! `reorient run`: one closed-loop reorientation, on the simulation by default. Argument
+//! handling and printing only; the loop is `reorient::runtime`.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use clap::{Args, ValueEnum};
+use reorient::runtime::live::{AfterStop, Pace, spawn};
+use reorient::runtime::peg_sim::{PegSim, PegSimConfig, RunSummary, Sensing};
+use reorient::runtime::reorient::GainDesign;
+use reorient::runtime::settings::RunSettings;
+use reorient::runtime::table_sim::{TablePath, TableSimConfig, run_table_experiment};
+use reorient::scan::sim::SimConfig;
+use serde::Serialize;
+
+use super::output::{emit, emit_json};
+use super::parse::{finite_number, gains, pose};
+use super::plan::StrategyArg;
+
+/// Run a reorientation in closed loop and report how it ended
+///
+/// The peg scenario (default): the ¼" × 3" peg (6.35 × 76.2 mm) held across the 55.88 mm
+/// pad, pushed at its protruding end; the simulated scanner renders it with the array
+/// model (response curve, creep, gain spread, noise, comparator), the pose estimator reads
+/// each frame, the sequencer plans arcs to the target (thesis ch. 5) and tracks each with
+/// the curvilinear law (eqs. 6.5–6.7), the cartesian controller drives the simulated
+/// LM628 board, whose motion moves the peg by the exact sliding mechanics. The run ends
+/// at the target or with a stated reason (lost contact, sensor or board error, workspace
+/// limit, no plan, time limit).
+///
+/// The table scenario: the thesis's testbed, a 50 mm block pushed at a corner along a
+/// line or an arc (experiments of §4.5 and §6.5), its orientation from the flange encoder.
+///
+/// Poses are the peg's centre and axis angle in the pad frame (mm, degrees; origin at the
+/// outer corner of taxel (0, 0)). The run starts with the peg centred at 0°.
+///
+/// Settings come from the defaults, then --config FILE (TOML; see docs/runtime.md), then
+/// the flags. With --headless the run goes as fast as it computes (a virtual clock;
+/// --speed paces it to the wall clock) and prints a summary: reached, final_error
+/// (target − final pose: x_mm, y_mm, angle_deg), duration_s, max_abs_theta_deg,
+/// saturated_fraction, stop_reason. Exit status 0 when the target was reached, 1 when the
+/// run stopped for another reason, 2 on bad input.
+///
+/// Examples:
+///   reorient run --headless --target 30,28,0 --strategy one-step
+///   reorient run --headless --json --seed 3
+///   reorient run --headless --scenario table --path arc:300 --gains -10,-0.1,-0.001
+#[derive(Debug, Args)]
+#[command(verbatim_doc_comment)]
+pub struct RunArgs {
+    /// Which world.
+    #[arg(long, value_enum, default_value_t = ScenarioArg::Peg)]
+    pub scenario: ScenarioArg,
+    /// How the loop sees the peg: `sim` (the simulated tactile scanner and the pose
+    /// estimator) or `ideal` (the world's true pose, no sensor).
+    #[arg(long, value_enum, default_value_t = SensorArg::Sim)]
+    pub sensor: SensorArg,
+    /// The motion-control board: `sim` (the simulated LM628 board).
+    #[arg(long, value_enum, default_value_t = BoardArg::Sim)]
+    pub board: BoardArg,
+    /// Target pose X,Y,DEG (peg scenario).
+    #[arg(long, value_name = "X,Y,DEG", allow_hyphen_values = true)]
+    pub target: Option<String>,
+    /// The planning strategy (peg scenario).
+    #[arg(long, value_enum)]
+    pub strategy: Option<StrategyArg>,
+    /// Fixed gains K_PHI,K_D[,K_I] (rad/rad, rad/mm, rad/(mm·s)).
+    #[arg(long, value_name = "K_PHI,K_D[,K_I]", allow_hyphen_values = true)]
+    pub gains: Option<String>,
+    /// A TOML settings file (docs/runtime.md, "Settings file").
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Seed of the sensor's gain spread and noise.
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+    /// The table scenario's path: `line`, or `arc:RHO` (radius in mm).
+    #[arg(long, value_name = "line|arc:RHO", default_value = "line")]
+    pub path: String,
+    /// Print the summary and no dashboard.
+    #[arg(long)]
+    pub headless: bool,
+    /// Print one JSON document on stdout and nothing else there.
+    #[arg(long)]
+    pub json: bool,
+    /// End the run after this many simulated seconds (peg: the supervisor's time limit,
+    /// default 300; table: the experiment's length, default 30).
+    #[arg(long, value_name = "S", value_parser = finite_number, allow_hyphen_values = true)]
+    pub time_limit: Option<f64>,
+    /// Pace the headless run: simulated seconds per wall second (default: as fast as
+    /// it computes).
+    #[arg(long, value_name = "X", value_parser = finite_number, allow_hyphen_values = true)]
+    pub speed: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ScenarioArg {
+    /// The in-grasp peg on the tactile pad.
+    Peg,
+    /// The thesis's testbed: a block on a table.
+    Table,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SensorArg {
+    /// The simulated tactile scanner and the pose estimator.
+    Sim,
+    /// The world's true pose, no sensor.
+    Ideal,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BoardArg {
+    /// The simulated LM628 board.
+    Sim,
+}
+
+/// Exit status of a run that stopped short of the target.
+pub const EXIT_NOT_REACHED: u8 = 1;
+
+/// Run; `Ok(true)` when the target was reached.
+pub fn run(args: &RunArgs) -> anyhow::Result<bool> {
+    if !args.headless {
+        bail!(
+            "the interactive dashboard for `reorient run` is opened by `reorient` itself; \
+             pass --headless to run and print the summary"
+        );
+    }
+    if let Some(speed) = args.speed
+        && speed <= 0.0
+    {
+        bail!("--speed must be positive, got {speed}");
+    }
+    match args.scenario {
+        ScenarioArg::Peg => run_peg(args),
+        ScenarioArg::Table => run_table(args),
+    }
+}
+
+/// The peg scenario's settings: defaults, the file, the flags.
+pub fn peg_config(args: &RunArgs) -> anyhow::Result<PegSimConfig> {
+    let settings = match &args.config {
+        Some(path) => RunSettings::load(path)?,
+        None => RunSettings::default(),
+    };
+    let mut config = settings.apply(PegSimConfig::default())?;
+    let seed = args.seed.or(settings.seed).unwrap_or(0);
+    config.sensing = match args.sensor {
+        SensorArg::Sim => Sensing::Tactile(SimConfig::seeded(seed)),
+        SensorArg::Ideal => Sensing::Ideal,
+    };
+    if let Some(text) = &args.target {
+        config.target = pose(text, "--target")?;
+    }
+    if let Some(s) = args.strategy {
+        config.reorient.strategy = s.into();
+    }
+    if let Some(limit) = time_limit(args)? {
+        config.supervisor.time_limit_s = limit;
+    }
+    if let Some(text) = &args.gains {
+        config.reorient.gains = GainDesign::Fixed(gains(text).map_err(anyhow::Error::msg)?);
+    }
+    Ok(config)
+}
+
+fn run_peg(args: &RunArgs) -> anyhow::Result<bool> {
+    let config = peg_config(args)?;
+    let sim = PegSim::new(config).context("cannot start the simulation")?;
+    let summary = match args.speed {
+        None => {
+            let mut sim = sim;
+            sim.run()
+        }
+        Some(speed) => spawn(sim, Pace::RealTime { speed }, AfterStop::End)
+            .map_err(anyhow::Error::msg)?
+            .wait()
+            .map_err(anyhow::Error::msg)?,
+    };
+    report(&summary, args.json)?;
+    Ok(summary.reached)
+}
+
+fn report(summary: &RunSummary, json: bool) -> anyhow::Result<()> {
+    if json {
+        return emit_json(summary, true);
+    }
+    let e = &summary.final_error;
+    emit(&format!(
+        "{}\nfinal error: x {:+.3} mm, y {:+.3} mm, angle {:+.3}°\n\
+         duration {:.2} s, max |θ| {:.2}°, saturated {:.1} % of cycles\n",
+        summary.stop_reason,
+        e.x_mm,
+        e.y_mm,
+        e.angle_deg,
+        summary.duration_s,
+        summary.max_abs_theta_deg,
+        100.0 * summary.saturated_fraction
+    ))
+}
+
+/// The table scenario's summary: the same keys as the peg's, where "reached" means the
+/// block converged onto the path (|d| ≤ 1 mm, |φ| ≤ 1° at the end), and the final error
+/// is the offset d (y_mm) and heading error φ (angle_deg) from the path (x_mm: 0, the
+/// path has no end point).
+#[derive(Debug, Serialize)]
+struct TableSummary {
+    reached: bool,
+    final_error: reorient::runtime::peg_sim::FinalError,
+    duration_s: f64,
+    max_abs_theta_deg: f64,
+    saturated_fraction: f64,
+    stop_reason: String,
+    d_overshoot_mm: f64,
+}
+
+fn time_limit(args: &RunArgs) -> anyhow::Result<Option<f64>> {
+    match args.time_limit {
+        Some(s) if s <= 0.0 => bail!("--time-limit must be positive, got {s}"),
+        other => Ok(other),
+    }
+}
+
+fn table_path(text: &str) -> anyhow::Result<TablePath> {
+    if text == "line" {
+        return Ok(TablePath::Line);
+    }
+    let Some(rho) = text.strip_prefix("arc:") else {
+        bail!("--path `{text}` must be `line` or `arc:RHO`");
+    };
+    let rho = finite_number(rho).map_err(anyhow::Error::msg)?;
+    if rho <= 0.0 {
+        bail!("--path arc:{rho}: the radius must be positive");
+    }
+    Ok(TablePath::Arc { rho })
+}
+
+fn run_table(args: &RunArgs) -> anyhow::Result<bool> {
+    if args.target.is_some() || args.strategy.is_some() || args.config.is_some() {
+        bail!("--target, --strategy and --config belong to the peg scenario");
+    }
+    let mut config = TableSimConfig {
+        path: table_path(&args.path)?,
+        ..TableSimConfig::default()
+    };
+    if let Some(text) = &args.gains {
+        config.gains = gains(text).map_err(anyhow::Error::msg)?;
+    }
+    if let Some(limit) = time_limit(args)? {
+        config.duration = limit;
+    }
+    let run = run_table_experiment(&config).map_err(anyhow::Error::msg)?;
+    let Some(last) = run.samples.last() else {
+        bail!("the table run produced no samples");
+    };
+    let reached =
+        run.stopped.is_none() && last.d.abs() <= 1.0 && last.phi.abs() <= 1f64.to_radians();
+    let summary = TableSummary {
+        reached,
+        final_error: reorient::runtime::peg_sim::FinalError {
+            x_mm: 0.0,
+            y_mm: last.d,
+            angle_deg: last.phi.to_degrees(),
+        },
+        duration_s: last.t,
+        max_abs_theta_deg: run
+            .samples
+            .iter()
+            .map(|s| s.theta.abs())
+            .fold(0.0, f64::max)
+            .to_degrees(),
+        saturated_fraction: run.saturated_fraction(config.saturation),
+        stop_reason: run.stopped.clone().unwrap_or_else(|| {
+            if reached {
+                "converged onto the path".into()
+            } else {
+                format!("time limit ({:.0} s) before converging", config.duration)
+            }
+        }),
+        d_overshoot_mm: run.d_overshoot(),
+    };
+    if args.json {
+        emit_json(&summary, true)?;
+    } else {
+        emit(&format!(
+            "{}\nfinal d {:+.3} mm, φ {:+.3}°; overshoot of d {:.2} mm; max |θ| {:.2}°\n",
+            summary.stop_reason,
+            last.d,
+            summary.final_error.angle_deg,
+            summary.d_overshoot_mm,
+            summary.max_abs_theta_deg
+        ))?;
+    }
+    Ok(reached)
+}
+
+impl From<StrategyArg> for reorient::plan::Strategy {
+    fn from(s: StrategyArg) -> Self {
+        match s {
+            StrategyArg::Tangent => Self::Tangent,
+            StrategyArg::Bisect => Self::Bisect,
+            StrategyArg::Peg3 => Self::Peg3,
+            StrategyArg::OneStep => Self::OneStep,
+        }
+    }
+}

@@ -1,0 +1,297 @@
+//! The settings file of `reorient run --config FILE`: TOML, every key optional, laid over
+//! the defaults of [`PegSimConfig`]; command-line flags are laid over the file. Units at
+//! the file are the command line's: millimetres, degrees, seconds.
+//!
+//! ```toml
+//! seed = 7
+//! [peg]
+//! width_mm = 6.35
+//! length_mm = 76.2
+//! [target]
+//! x_mm = 30.0
+//! y_mm = 27.0
+//! angle_deg = 10.0
+//! [reorient]
+//! strategy = "tangent"          # tangent | bisect | peg3 | one_step
+//! v0_mm_s = 5.0
+//! saturation_deg = 30.0
+//! band_deg = [2.0, 30.0]
+//! gains = [-10.0, -0.1, -0.001] # k_phi, k_d[, k_i]
+//! [supervisor]
+//! time_limit_s = 120.0
+//! [control]
+//! period_s = 0.01
+//! ```
+//!
+//! Unknown keys are errors (a misspelt key silently ignored would run something else).
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use super::peg_sim::PegSimConfig;
+use super::reorient::GainDesign;
+use super::supervisor::SupervisorConfig;
+use crate::control::Gains;
+use crate::plan::{Pose, Strategy};
+
+/// Why a settings file or value cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SettingsError {
+    #[error("cannot read {path}: {message}")]
+    Read { path: String, message: String },
+    #[error("{path}: {message}")]
+    Parse { path: String, message: String },
+    #[error("{key} = {value}: {why}")]
+    Value {
+        key: &'static str,
+        value: String,
+        why: &'static str,
+    },
+}
+
+/// A pose in the file: the peg's centre (mm) and axis angle (degrees), pad frame.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseSettings {
+    pub x_mm: f64,
+    pub y_mm: f64,
+    pub angle_deg: f64,
+}
+
+impl PoseSettings {
+    pub fn pose(&self) -> Pose {
+        Pose::new(self.x_mm, self.y_mm, self.angle_deg.to_radians())
+    }
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PegSettings {
+    pub width_mm: Option<f64>,
+    pub length_mm: Option<f64>,
+    pub grip_load_n: Option<f64>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReorientSettings {
+    pub strategy: Option<Strategy>,
+    pub v0_mm_s: Option<f64>,
+    pub saturation_deg: Option<f64>,
+    pub band_deg: Option<[f64; 2]>,
+    pub gains: Option<Vec<f64>>,
+    pub max_replans: Option<usize>,
+    pub position_tolerance_mm: Option<f64>,
+    pub angle_tolerance_deg: Option<f64>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControlSettings {
+    pub period_s: Option<f64>,
+    pub physics_substeps: Option<usize>,
+}
+
+/// The whole file.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunSettings {
+    /// Seeds the sensor's noise and spread, and the target when none is given.
+    pub seed: Option<u64>,
+    pub peg: PegSettings,
+    pub start: Option<PoseSettings>,
+    pub target: Option<PoseSettings>,
+    pub reorient: ReorientSettings,
+    pub supervisor: Option<SupervisorConfig>,
+    pub control: ControlSettings,
+}
+
+impl RunSettings {
+    /// Read and parse `path`.
+    pub fn load(path: &Path) -> Result<Self, SettingsError> {
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SettingsError::Read {
+            path: shown.clone(),
+            message: e.to_string(),
+        })?;
+        Self::parse(&text).map_err(|message| SettingsError::Parse {
+            path: shown,
+            message,
+        })
+    }
+
+    /// Parse TOML text.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        toml::from_str(text).map_err(|e| e.to_string())
+    }
+
+    /// `base` with these settings laid over it, each value checked.
+    pub fn apply(&self, mut base: PegSimConfig) -> Result<PegSimConfig, SettingsError> {
+        let peg = &mut base.peg;
+        set_positive(&mut peg.width_mm, self.peg.width_mm, "peg.width_mm")?;
+        set_positive(&mut peg.length_mm, self.peg.length_mm, "peg.length_mm")?;
+        set_positive(
+            &mut peg.grip_load_n,
+            self.peg.grip_load_n,
+            "peg.grip_load_n",
+        )?;
+        if let Some(p) = &self.start {
+            base.start = finite_pose(p, "start")?;
+        }
+        if let Some(p) = &self.target {
+            base.target = finite_pose(p, "target")?;
+        }
+        let r = &self.reorient;
+        let config = &mut base.reorient;
+        if let Some(s) = r.strategy {
+            config.strategy = s;
+        }
+        set_positive(&mut config.v0, r.v0_mm_s, "reorient.v0_mm_s")?;
+        if let Some(limit) = r.saturation_deg {
+            if !(limit.is_finite() && limit > 0.0 && limit < 90.0) {
+                return Err(value_error(
+                    "reorient.saturation_deg",
+                    limit,
+                    "must be in (0, 90)",
+                ));
+            }
+            config.saturation = limit.to_radians();
+        }
+        if let Some([a, b]) = r.band_deg {
+            if !(a.is_finite() && b.is_finite() && 0.0 <= a && a < b && b < 90.0) {
+                return Err(SettingsError::Value {
+                    key: "reorient.band_deg",
+                    value: format!("[{a}, {b}]"),
+                    why: "must be [A, B] with 0 ≤ A < B < 90",
+                });
+            }
+            config.band = (a.to_radians(), b.to_radians());
+        }
+        if config.band.1 > config.saturation + 1e-12 {
+            return Err(SettingsError::Value {
+                key: "reorient.band_deg",
+                value: format!("{:.3}", config.band.1.to_degrees()),
+                why: "the band's top must not exceed the saturation",
+            });
+        }
+        if let Some(g) = &r.gains {
+            let gains = Gains::from_slice(g).map_err(|_| SettingsError::Value {
+                key: "reorient.gains",
+                value: format!("{g:?}"),
+                why: "must be 2 or 3 finite numbers [k_phi, k_d, k_i]",
+            })?;
+            config.gains = GainDesign::Fixed(gains);
+        }
+        if let Some(n) = r.max_replans {
+            config.max_replans = n;
+        }
+        set_positive(
+            &mut config.position_tolerance,
+            r.position_tolerance_mm,
+            "reorient.position_tolerance_mm",
+        )?;
+        if let Some(deg) = r.angle_tolerance_deg {
+            let mut rad = config.angle_tolerance;
+            set_positive(&mut rad, Some(deg), "reorient.angle_tolerance_deg")?;
+            config.angle_tolerance = deg.to_radians();
+        }
+        if let Some(s) = self.supervisor {
+            base.supervisor = s;
+        }
+        set_positive(
+            &mut base.control_dt,
+            self.control.period_s,
+            "control.period_s",
+        )?;
+        if let Some(n) = self.control.physics_substeps {
+            if n == 0 {
+                return Err(value_error(
+                    "control.physics_substeps",
+                    0.0,
+                    "must be at least 1",
+                ));
+            }
+            base.physics_substeps = n;
+        }
+        Ok(base)
+    }
+}
+
+fn value_error(key: &'static str, value: f64, why: &'static str) -> SettingsError {
+    SettingsError::Value {
+        key,
+        value: value.to_string(),
+        why,
+    }
+}
+
+fn set_positive(
+    slot: &mut f64,
+    value: Option<f64>,
+    key: &'static str,
+) -> Result<(), SettingsError> {
+    if let Some(v) = value {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(value_error(key, v, "must be positive and finite"));
+        }
+        *slot = v;
+    }
+    Ok(())
+}
+
+fn finite_pose(p: &PoseSettings, key: &'static str) -> Result<Pose, SettingsError> {
+    if [p.x_mm, p.y_mm, p.angle_deg].iter().all(|v| v.is_finite()) {
+        Ok(p.pose())
+    } else {
+        Err(SettingsError::Value {
+            key,
+            value: format!("{p:?}"),
+            why: "every coordinate must be finite",
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_documented_example_parses_and_applies() {
+        let doc = include_str!("settings.rs");
+        let example: String = doc
+            .lines()
+            .skip_while(|l| !l.contains("```toml"))
+            .skip(1)
+            .take_while(|l| !l.contains("```"))
+            .map(|l| l.trim_start_matches("//!").trim_start())
+            .collect::<Vec<_>>()
+            .join("\n");
+        let settings = RunSettings::parse(&example).unwrap();
+        let config = settings.apply(PegSimConfig::default()).unwrap();
+        assert_eq!(settings.seed, Some(7));
+        assert_eq!(config.target, Pose::new(30.0, 27.0, 10f64.to_radians()));
+        assert_eq!(config.supervisor.time_limit_s, 120.0);
+        assert_eq!(config.reorient.strategy, Strategy::Tangent);
+    }
+
+    #[test]
+    fn bad_values_and_unknown_keys_are_refused_with_the_key() {
+        for (text, key) in [
+            ("[reorient]\nv0_mm_s = -1", "v0_mm_s"),
+            ("[reorient]\nsaturation_deg = 95", "saturation_deg"),
+            ("[reorient]\nband_deg = [10, 5]", "band_deg"),
+            ("[reorient]\nband_deg = [2, 45]", "band_deg"),
+            ("[reorient]\ngains = [1]", "gains"),
+            ("[control]\nphysics_substeps = 0", "physics_substeps"),
+            ("[peg]\nwidth_mm = 0", "width_mm"),
+        ] {
+            let settings = RunSettings::parse(text).unwrap();
+            let err = settings.apply(PegSimConfig::default()).unwrap_err();
+            assert!(err.to_string().contains(key), "{text}: {err}");
+        }
+        for text in ["[reorient]\nspeed = 5", "sed = 3", "[target]\nx_mm = 1"] {
+            assert!(RunSettings::parse(text).is_err(), "{text}");
+        }
+    }
+}
