@@ -1,0 +1,83 @@
+//! Faults in the lockstep simulation end in a safe stop with a stated reason: a target
+//! off the pad, a loop whose gains have the wrong sign. (Faults over the serial links — a sensor
+//! hung up, a board rebooting — are in tests/runtime_pipeline.rs.)
+
+use reorient::control::Gains;
+use reorient::plan::{Pose, Strategy};
+use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
+use reorient::runtime::reorient::GainDesign;
+use reorient::runtime::{StopReason, Telemetry};
+use reorient::scan::sim::SimConfig;
+
+#[test]
+fn a_target_off_the_pad_is_refused_before_any_push() {
+    for target in [
+        Pose::new(80.0, 27.94, 0.0),
+        Pose::new(27.94, -5.0, 0.0),
+        Pose::new(27.94, 27.94, 170f64.to_radians()),
+    ] {
+        let mut config = PegSimConfig {
+            target,
+            ..PegSimConfig::default()
+        };
+        config.reorient.strategy = Strategy::OneStep;
+        let start = config.start;
+        let mut sim = PegSim::new(config).unwrap();
+        let summary = sim.run();
+        assert!(
+            matches!(summary.stop_reason, StopReason::NoPlan { .. }),
+            "{target:?}: {summary:?}"
+        );
+        // Nothing moved.
+        assert!((sim.pose().position - start.position).norm() < 1e-9);
+    }
+}
+
+#[test]
+fn wrong_sign_gains_end_in_a_stated_safe_stop() {
+    // The loop diverges and saturates; the sequencer gives up after its replans (no plan
+    // from where the peg ended up), or the world refuses the push (the pusher at the
+    // grasp, the peg off the pad), or the frames lose the contact: a stop in every case.
+    let mut config = PegSimConfig {
+        sensing: Sensing::Tactile(SimConfig::seeded(5)),
+        ..PegSimConfig::default()
+    };
+    config.reorient.strategy = Strategy::OneStep;
+    // A straight push 6 mm along the axis, tracked with destabilising gains.
+    config.target = Pose::new(
+        config.start.position.x + 6.0,
+        config.start.position.y + 0.5,
+        0.0,
+    );
+    config.reorient.gains = GainDesign::Fixed(Gains {
+        k_phi: 40.0,
+        k_d: 2.0,
+        k_i: None,
+    });
+    let mut sim = PegSim::new(config).unwrap();
+    let sub = sim.telemetry.subscribe(1 << 18);
+    let summary = sim.run();
+    assert!(!summary.reached, "{summary:?}");
+    assert!(
+        matches!(
+            summary.stop_reason,
+            StopReason::WorkspaceLimit { .. }
+                | StopReason::LostContact { .. }
+                | StopReason::NoPlan { .. }
+        ),
+        "{summary:?}"
+    );
+    // The stream is intact up to the stop, which it states.
+    let records: Vec<Telemetry> = sub.receiver.try_iter().collect();
+    assert!(
+        records
+            .iter()
+            .filter(|r| matches!(r, Telemetry::Cycle(_)))
+            .count()
+            > 5
+    );
+    match records.last() {
+        Some(Telemetry::Stopped(s)) => assert_eq!(s.reason, summary.stop_reason),
+        other => panic!("the stream must end with the stop, not {other:?}"),
+    }
+}
