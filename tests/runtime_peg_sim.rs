@@ -68,6 +68,40 @@ fn two_runs_with_the_same_settings_publish_identical_telemetry() {
 }
 
 #[test]
+fn two_tactile_runs_with_the_same_seed_publish_identical_telemetry() {
+    // Noise, gain spread and creep on: the seed fixes them; frames and poses included.
+    let run = |seed| {
+        let mut config = PegSimConfig {
+            sensing: Sensing::Tactile(SimConfig::seeded(seed)),
+            ..PegSimConfig::default()
+        };
+        config.reorient.strategy = Strategy::OneStep;
+        config.target = Pose::new(config.start.position.x + 4.0, config.start.position.y, 0.0);
+        let mut sim = PegSim::new(config).unwrap();
+        let sub = sim.telemetry.subscribe(1 << 18);
+        let summary = sim.run();
+        (summary, sub.receiver.try_iter().collect::<Vec<Telemetry>>())
+    };
+    let (a, ta) = run(9);
+    let (b, tb) = run(9);
+    assert!(a.reached, "{a:?}");
+    assert!(ta.iter().any(|r| matches!(r, Telemetry::Frame(_))));
+    assert_eq!((a, ta.len()), (b, tb.len()));
+    assert!(ta == tb, "same seed, different telemetry");
+    // Another seed: other noise, so other frames.
+    let (_, tc) = run(10);
+    let frames = |t: &[Telemetry]| -> Vec<Vec<u8>> {
+        t.iter()
+            .filter_map(|r| match r {
+                Telemetry::Frame(f) => f.raw.clone().or(Some(f.bits.clone())),
+                _ => None,
+            })
+            .collect()
+    };
+    assert_ne!(frames(&ta), frames(&tc));
+}
+
+#[test]
 fn an_unreachable_target_stops_with_the_reason() {
     let mut config = PegSimConfig::default();
     // 45° in place: beyond any arc within ±30° that keeps the pushed end off the pad.
