@@ -5,7 +5,7 @@
 use reorient::control::Gains;
 use reorient::plan::{Pose, Strategy};
 use reorient::runtime::StopReason;
-use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
+use reorient::runtime::peg_sim::{PegSim, PegSimConfig, RunSummary, Sensing};
 use reorient::runtime::{LoopCommand, Telemetry};
 use reorient::scan::sim::SimConfig;
 
@@ -67,21 +67,25 @@ fn two_runs_with_the_same_settings_publish_identical_telemetry() {
     assert_eq!(ta, tb);
 }
 
+/// A 4 mm push along the axis seen through the seeded tactile path: its summary and
+/// every record it published.
+fn tactile_axial_push(seed: u64) -> (RunSummary, Vec<Telemetry>) {
+    let mut config = PegSimConfig {
+        sensing: Sensing::Tactile(SimConfig::seeded(seed)),
+        ..PegSimConfig::default()
+    };
+    config.reorient.strategy = Strategy::OneStep;
+    config.target = Pose::new(config.start.position.x + 4.0, config.start.position.y, 0.0);
+    let mut sim = PegSim::new(config).unwrap();
+    let sub = sim.telemetry.subscribe(1 << 18);
+    let summary = sim.run();
+    (summary, sub.receiver.try_iter().collect())
+}
+
 #[test]
 fn two_tactile_runs_with_the_same_seed_publish_identical_telemetry() {
     // Noise, gain spread and creep on: the seed fixes them; frames and poses included.
-    let run = |seed| {
-        let mut config = PegSimConfig {
-            sensing: Sensing::Tactile(SimConfig::seeded(seed)),
-            ..PegSimConfig::default()
-        };
-        config.reorient.strategy = Strategy::OneStep;
-        config.target = Pose::new(config.start.position.x + 4.0, config.start.position.y, 0.0);
-        let mut sim = PegSim::new(config).unwrap();
-        let sub = sim.telemetry.subscribe(1 << 18);
-        let summary = sim.run();
-        (summary, sub.receiver.try_iter().collect::<Vec<Telemetry>>())
-    };
+    let run = tactile_axial_push;
     let (a, ta) = run(9);
     let (b, tb) = run(9);
     assert!(a.reached, "{a:?}");
@@ -169,16 +173,7 @@ fn kinds(records: &[Telemetry]) -> [usize; 7] {
 
 #[test]
 fn a_tactile_run_publishes_every_stage_and_one_stop() {
-    let mut config = PegSimConfig {
-        sensing: Sensing::Tactile(SimConfig::seeded(7)),
-        ..PegSimConfig::default()
-    };
-    config.reorient.strategy = Strategy::OneStep;
-    config.target = Pose::new(config.start.position.x + 4.0, config.start.position.y, 0.0);
-    let mut sim = PegSim::new(config).unwrap();
-    let sub = sim.telemetry.subscribe(1 << 18);
-    let summary = sim.run();
-    let records: Vec<Telemetry> = sub.receiver.try_iter().collect();
+    let (summary, records) = tactile_axial_push(7);
     let [frames, poses, cycles, plans, truths, status, stops] = kinds(&records);
     assert_eq!(stops, 1, "{summary:?}");
     assert_eq!(frames, poses, "one pose record per frame");
