@@ -190,13 +190,23 @@ fn execute(
 }
 
 /// The shortest feasible branch over k = r₁/r₂ on a log scan from 10⁻³ to 10³ (241
-/// ratios), or none.
+/// ratios), or none. Only branches whose arcs each turn less than a half turn count: the
+/// locus centre's travel is a poor measure of an arc about a centre near the locus centre
+/// (it travels little however far the object turns), and a branch turning most of a full
+/// circle one way and back the other is the same pair of circles run the long way round,
+/// never a reorientation of the object.
 fn shortest_feasible(start: &Pose, target: &Pose, request: &PlanRequest) -> Vec<Plan> {
     let tolerance = super::LOCUS_TOLERANCE * request.geometry.delta;
+    let within_half_turns = |p: &Plan| {
+        p.steps.iter().all(|s| match s.segment {
+            Segment::Arc { sweep, .. } => sweep.abs() < std::f64::consts::PI,
+            Segment::Translation { .. } => true,
+        })
+    };
     (0..=240)
         .map(|i| 10f64.powf(-3.0 + 6.0 * i as f64 / 240.0))
         .flat_map(|k| branches(start, target, request, k))
-        .filter(|p| p.is_feasible(tolerance))
+        .filter(|p| p.is_feasible(tolerance) && within_half_turns(p))
         .min_by(|a, b| a.locus_centre_travel().total_cmp(&b.locus_centre_travel()))
         .map(|p| Plan {
             branch: format!("shortest feasible: {}", p.branch),
