@@ -28,6 +28,13 @@ fn tight(mut config: PegSimConfig) -> PegSimConfig {
     config.reorient.angle_tolerance = 0.2f64.to_radians();
     config.supervisor.position_tolerance_mm = 0.2;
     config.supervisor.angle_tolerance_deg = 0.2;
+    // These single arcs end with the pushed end 1–3 mm from the jaw by construction; the
+    // campaign's 3 mm planning margin (tests/runtime_campaign.rs) would refuse the replan
+    // that the 0.2 mm tolerance needs.
+    config.reorient.grasp_margin = 0.0;
+    // The arcs here are at 20°–25°: fit δ over the thesis's band, where the straight
+    // line holds the exact centres best (the default 2°–80° fit leaves 0.2 mm at 25°).
+    config.reorient.band = (2f64.to_radians(), 30f64.to_radians());
     config
 }
 

@@ -22,7 +22,7 @@ use super::supervisor::{Observations, StopReason, Supervisor, SupervisorConfig};
 use super::telemetry::TelemetryBus;
 use crate::arm::cartesian::CartesianConfig;
 use crate::control::estimate::Observation;
-use crate::mechanics::geometry::unit;
+use crate::mechanics::geometry::{Vec2, unit};
 use crate::plan::{Pose, wrap_angle};
 use crate::scan::clock::{Clock, VirtualClock};
 use crate::scan::sim::{SimConfig, SimScanner};
@@ -55,6 +55,12 @@ pub struct PegSimConfig {
     pub physics_substeps: usize,
     pub cartesian: CartesianConfig,
     pub sensing: Sensing,
+    /// How far (mm) the pusher may back off along the peg's axis before the V-notch lets
+    /// the end go: the servos move the tip by whole encoder counts (a revolute count is
+    /// about 0.1 mm at the tip), so over a physics step the tip can jitter backwards while
+    /// its net motion pushes. The world moves the peg only by net pushing motion; a net
+    /// separation beyond this is contact lost.
+    pub contact_slack_mm: f64,
 }
 
 impl Default for PegSimConfig {
@@ -63,13 +69,21 @@ impl Default for PegSimConfig {
         Self {
             peg: InGraspPeg::default(),
             start: Pose::new(0.5 * side, 0.5 * side, 0.0),
-            target: Pose::new(0.5 * side + 2.0, 0.5 * side - 1.0, 10f64.to_radians()),
+            // One that the pad allows (runtime::targets): 12° with the centre 5 mm in.
+            target: Pose::new(0.5 * side + 5.0, 0.5 * side - 1.0, 12f64.to_radians()),
             reorient: ReorientConfig::default(),
-            supervisor: SupervisorConfig::default(),
+            // Stop 0.1 inside issue 8's 1 mm and 1° (ReorientConfig's tolerances): the
+            // smooth stop carries the peg on a little after the check.
+            supervisor: SupervisorConfig {
+                position_tolerance_mm: 0.9,
+                angle_tolerance_deg: 0.9,
+                ..SupervisorConfig::default()
+            },
             control_dt: 0.01,
             physics_substeps: 5,
             cartesian: CartesianConfig::default(),
             sensing: Sensing::Ideal,
+            contact_slack_mm: 0.1,
         }
     }
 }
@@ -143,16 +157,22 @@ pub struct PegSim {
     saturated: u64,
     max_theta: f64,
     last_heading: Option<(f64, f64)>,
+    /// The tip's displacement (and its duration) not yet passed to the world: the net
+    /// motion since the pusher last pushed.
+    pending: (Vec2, f64),
 }
 
 impl PegSim {
     pub fn new(config: PegSimConfig) -> Result<Self, SimError> {
         if !(config.control_dt.is_finite()
             && config.control_dt > 0.0
-            && config.physics_substeps > 0)
+            && config.physics_substeps > 0
+            && config.contact_slack_mm.is_finite()
+            && config.contact_slack_mm >= 0.0)
         {
             return Err(SimError::Config(
-                "the control period and substeps must be positive".into(),
+                "the control period and substeps must be positive, the contact slack finite and ≥ 0"
+                    .into(),
             ));
         }
         let world = SlidingWorld::new(config.peg, config.start)?;
@@ -178,6 +198,7 @@ impl PegSim {
             saturated: 0,
             max_theta: 0.0,
             last_heading: None,
+            pending: (Vec2::zeros(), 0.0),
         })
     }
 
@@ -331,18 +352,36 @@ impl PegSim {
     }
 
     /// Run the board and the world for `dt`: the world follows the tip's true motion.
+    ///
+    /// A servo on whole counts moves the tip in steps, so over one physics step the tip
+    /// may move slightly backwards along the peg's axis while its motion over a few steps
+    /// pushes. The pusher can only push: while its net motion since it last pushed points
+    /// out of the body, the peg stays where it is (quasi-static: no push, no motion) and
+    /// the displacement is carried to the next step; once the net motion pushes again the
+    /// world moves the peg by it. A net back-off beyond `contact_slack_mm` along the axis
+    /// is the end leaving the notch: contact lost.
     fn physics(&mut self, dt: f64) -> Result<(), WorldError> {
         let h = dt / self.config.physics_substeps as f64;
         for _ in 0..self.config.physics_substeps {
-            let v = self.arm.advance(h) / h;
-            match self.world.step(v, h) {
-                Ok(_) => {}
-                // A servo on whole counts backs off by a count now and then: the peg stays
-                // and the next forward step closes the gap.
-                Err(WorldError::ContactLost(_)) if v.norm() < 1.0 => {}
+            let (moved, since) = self.pending;
+            let moved = moved + self.arm.advance(h);
+            let since = since + h;
+            let stepped = self.world.step(moved / since, since);
+            self.clock.advance(h);
+            match stepped {
+                Ok(_) => self.pending = (Vec2::zeros(), 0.0),
+                Err(WorldError::ContactLost(into)) => {
+                    let axis = self
+                        .world
+                        .pose
+                        .direction_to_world(self.config.peg.push_normal_local());
+                    if -axis.dot(&moved) > self.config.contact_slack_mm {
+                        return Err(WorldError::ContactLost(into));
+                    }
+                    self.pending = (moved, since);
+                }
                 Err(e) => return Err(e),
             }
-            self.clock.advance(h);
         }
         Ok(())
     }

@@ -31,6 +31,17 @@ pub struct ReorientConfig {
     /// Pushing speed V0 (mm/s).
     pub v0: f64,
     /// Input saturation (rad) and the band of pushing angles the planner may use.
+    ///
+    /// The peg's defaults differ from the table testbed's ±30° (§§4.5, 6.5, whose flange
+    /// contact set the limit, §3.2.1): the peg protrudes only 10.2 mm from the pad and the
+    /// pusher cannot enter the grasp, so a turn by α about a locus centre at R = δ/sin θ
+    /// advances the end by about R α cos θ (eq. 2.20) and within ±30° the pad allows ~7°
+    /// (docs/runtime.md). The saturation is contact-aware instead: at θ = 85° the V-notch
+    /// still moves into the end at V0 cos 85° ≈ 0.09 V0 and the force it must exert lies
+    /// 41–49° off the peg's axis (exact mechanics, docs/runtime.md), inside a 90° notch's
+    /// flanks plus friction; at 88° it is 64–69° off and at 90° straight across. The
+    /// band's top, 80°, keeps 5° of the input for the feedback on every planned arc, and
+    /// stays where the straight-line locus still holds the exact centres within ~1 mm.
     pub saturation: f64,
     pub band: (f64, f64),
     pub radius: RadiusRule,
@@ -43,6 +54,13 @@ pub struct ReorientConfig {
     /// Stop when within these of the target (mm, rad).
     pub position_tolerance: f64,
     pub angle_tolerance: f64,
+    /// How far (mm) outside the jaw a planned contact path must stay. The tracked path
+    /// deviates from the plan (sensing, the servo's counts, the straight-line locus), and
+    /// each replan can only push the peg further in (a push never pulls, §5.2.2), so a
+    /// plan grazing the pad's edge ends with the pusher in the grasp. Measured on the
+    /// seeded campaign (docs/runtime.md): margin 0 → 10/20 reached, 0.5 → 13/20,
+    /// 1 → 13/20, 2 → 18/20, 3 → 20/20.
+    pub grasp_margin: f64,
 }
 
 impl Default for ReorientConfig {
@@ -50,9 +68,10 @@ impl Default for ReorientConfig {
         Self {
             strategy: Strategy::Tangent,
             v0: 5.0,
-            saturation: 30f64.to_radians(),
-            band: (2f64.to_radians(), 30f64.to_radians()),
-            radius: RadiusRule::Ratio(1.0),
+            saturation: 85f64.to_radians(),
+            band: (2f64.to_radians(), 80f64.to_radians()),
+            // Equal radii rarely keep both arcs in the band and the end off the pad.
+            radius: RadiusRule::ShortestFeasible,
             // The thesis's curvilinear simulations 1 and 4 (§6.4).
             gains: GainDesign::Fixed(Gains {
                 k_phi: -10.0,
@@ -61,10 +80,84 @@ impl Default for ReorientConfig {
             }),
             max_replans: 12,
             locus_tolerance: 1.0,
-            position_tolerance: 1.0,
-            angle_tolerance: 1f64.to_radians(),
+            // 0.1 below issue 8's 1 mm and 1°: the smooth stop after the check carries the
+            // peg on by the stopping distance (V0²/2a ≈ 0.06 mm at 200 mm/s²).
+            position_tolerance: 0.9,
+            angle_tolerance: 0.9f64.to_radians(),
+            grasp_margin: 3.0,
         }
     }
+}
+
+/// The plan request the sequencer makes for the peg at `pose`: its push geometry, the band,
+/// the pad as the workspace of the peg's centre, and the pad grown by
+/// [`ReorientConfig::grasp_margin`] as where the pushed end must never be.
+pub fn plan_request(
+    config: &ReorientConfig,
+    peg: &InGraspPeg,
+    pose: &Pose,
+) -> Result<PlanRequest, String> {
+    let geometry: PushGeometry = peg
+        .push_geometry(pose, config.band, None)
+        .map_err(|e| format!("push geometry: {e}"))?;
+    let side = pad_side();
+    let pad = Workspace {
+        min: Vec2::new(0.0, 0.0),
+        max: Vec2::new(side, side),
+    };
+    let m = config.grasp_margin;
+    if !(m.is_finite() && m >= 0.0) {
+        return Err(format!("grasp margin must be finite and ≥ 0 mm, got {m}"));
+    }
+    let jaw = Workspace {
+        min: pad.min - Vec2::new(m, m),
+        max: pad.max + Vec2::new(m, m),
+    };
+    Ok(PlanRequest {
+        geometry,
+        far_contact: None,
+        limits: PlanLimits {
+            band: config.band,
+            workspace: Some(pad),
+            contact_keep_out: Some(jaw),
+        },
+        radius: config.radius,
+    })
+}
+
+/// The plan the sequencer tracks from `pose` to `target`: the first feasible plan of the
+/// configured strategy (every step pushable, in the band, on the locus within
+/// [`ReorientConfig::locus_tolerance`], the peg on the pad and the end off the jaw), or
+/// why there is none.
+pub fn feasible_plan(
+    config: &ReorientConfig,
+    peg: &InGraspPeg,
+    pose: &Pose,
+    target: &Pose,
+) -> Result<Plan, String> {
+    let request = plan_request(config, peg, pose)?;
+    feasible_plan_for(config, &request, pose, target)
+}
+
+/// As [`feasible_plan`] with the request already made (it depends on `pose` only: the
+/// push geometry's locus fit is the costly part).
+pub fn feasible_plan_for(
+    config: &ReorientConfig,
+    request: &PlanRequest,
+    pose: &Pose,
+    target: &Pose,
+) -> Result<Plan, String> {
+    let plans = plan(config.strategy, pose, target, request).map_err(|e| e.to_string())?;
+    plans
+        .into_iter()
+        .find(|p| p.is_feasible(config.locus_tolerance))
+        .ok_or_else(|| {
+            format!(
+                "no {} plan stays within |θ| ≤ {:.0}° and on the pad",
+                config.strategy.name(),
+                config.band.1.to_degrees()
+            )
+        })
 }
 
 /// What the peg is seen to be doing.
@@ -144,44 +237,9 @@ impl Reorienter {
         self.replans = 0;
     }
 
-    fn request(&self, geometry: PushGeometry) -> PlanRequest {
-        let side = pad_side();
-        let pad = Workspace {
-            min: Vec2::new(0.0, 0.0),
-            max: Vec2::new(side, side),
-        };
-        PlanRequest {
-            geometry,
-            far_contact: None,
-            limits: PlanLimits {
-                band: self.config.band,
-                workspace: Some(pad),
-                contact_keep_out: Some(pad),
-            },
-            radius: self.config.radius,
-        }
-    }
-
     /// Plan from `pose` and set up the first segment's tracking.
     fn replan(&mut self, pose: &Pose) -> Result<(), String> {
-        let geometry = self
-            .peg
-            .push_geometry(pose, self.config.band, None)
-            .map_err(|e| format!("push geometry: {e}"))?;
-        let request = self.request(geometry);
-        let plans =
-            plan(self.config.strategy, pose, &self.target, &request).map_err(|e| e.to_string())?;
-        let tolerance = self.config.locus_tolerance;
-        let best = plans
-            .into_iter()
-            .find(|p| p.is_feasible(tolerance))
-            .ok_or_else(|| {
-                format!(
-                    "no {} plan stays within |θ| ≤ {:.0}° and on the pad",
-                    self.config.strategy.name(),
-                    self.config.band.1.to_degrees()
-                )
-            })?;
+        let best = feasible_plan(&self.config, &self.peg, pose, &self.target)?;
         self.tracking = Some(self.track(best, 0)?);
         Ok(())
     }
