@@ -13,6 +13,7 @@ pub mod peg_sim;
 pub mod reorient;
 pub mod supervisor;
 pub mod table_sim;
+pub mod targets;
 pub mod telemetry;
 
 /// The clocks are the scanners' (`scan::clock`): one notion of time for the whole loop.
