@@ -58,8 +58,8 @@ pub struct ReorientConfig {
     /// deviates from the plan (sensing, the servo's counts, the straight-line locus), and
     /// each replan can only push the peg further in (a push never pulls, §5.2.2), so a
     /// plan grazing the pad's edge ends with the pusher in the grasp. Measured on the
-    /// seeded campaign (docs/runtime.md): margin 0 → 10/20 reached, 0.5 → 13/20,
-    /// 1 → 13/20, 2 → 18/20, 3 → 20/20.
+    /// seeded campaign with the stop at 1 mm/1° (docs/runtime.md): margin 0 → 10/20
+    /// reached, 0.5 → 13/20, 1 → 13/20, 2 → 18/20, 3 → 20/20.
     pub grasp_margin: f64,
 }
 
