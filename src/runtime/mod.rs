@@ -17,6 +17,7 @@ pub mod settings;
 pub mod stream;
 pub mod supervisor;
 pub mod table_sim;
+pub mod targets;
 pub mod telemetry;
 
 /// The clocks are the scanners' (`scan::clock`): one notion of time for the whole loop.
