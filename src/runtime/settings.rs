@@ -14,8 +14,8 @@
 //! [reorient]
 //! strategy = "tangent"          # tangent | bisect | peg3 | one_step
 //! v0_mm_s = 5.0
-//! saturation_deg = 30.0
-//! band_deg = [2.0, 30.0]
+//! saturation_deg = 85.0
+//! band_deg = [2.0, 80.0]
 //! gains = [-10.0, -0.1, -0.001] # k_phi, k_d[, k_i]
 //! [supervisor]
 //! time_limit_s = 120.0
@@ -281,7 +281,7 @@ mod tests {
             ("[reorient]\nv0_mm_s = -1", "v0_mm_s"),
             ("[reorient]\nsaturation_deg = 95", "saturation_deg"),
             ("[reorient]\nband_deg = [10, 5]", "band_deg"),
-            ("[reorient]\nband_deg = [2, 45]", "band_deg"),
+            ("[reorient]\nband_deg = [2, 88]", "band_deg"),
             ("[reorient]\ngains = [1]", "gains"),
             ("[control]\nphysics_substeps = 0", "physics_substeps"),
             ("[peg]\nwidth_mm = 0", "width_mm"),
