@@ -85,7 +85,10 @@ struct Sample {
 }
 
 /// The same footprint with an end at each extreme of the contact taxels along its axis
-/// that lies on the pad (the centre line a pitch beyond it is still on the pad).
+/// where the pad shows the peg stopping: an off taxel inside the footprint's strip
+/// (|u − offset| < w/2) within two pitches beyond the extreme. An end the pad border
+/// clips only in part still has such taxels beside the border, so it is seen and fitted;
+/// an end wholly off the pad has none and stays absent (the peg runs on past the border).
 pub fn with_visible_ends(image: &ContactImage, footprint: &Footprint) -> Footprint {
     let (mut t_min, mut t_max) = (f64::INFINITY, f64::NEG_INFINITY);
     let frame = footprint.axis_frame();
@@ -94,15 +97,26 @@ pub fn with_visible_ends(image: &ContactImage, footprint: &Footprint) -> Footpri
         t_min = t_min.min(t);
         t_max = t_max.max(t);
     }
-    let on_pad = |t: f64| {
-        let q = footprint.centre_line_point(t);
-        let m = 0.5 * PAD_PITCH_MM;
-        (m..PAD_SIZE_MM - m).contains(&q.x) && (m..PAD_SIZE_MM - m).contains(&q.y)
-    };
+    if !t_min.is_finite() {
+        return Footprint {
+            lo: None,
+            hi: None,
+            ..*footprint
+        };
+    }
+    let reach = 2.0 * PAD_PITCH_MM;
+    let (mut stops_lo, mut stops_hi) = (false, false);
+    for (k, _) in image.bits().iter().enumerate().filter(|(_, b)| !**b) {
+        let (t, u) = frame.coordinates(taxel_centre(k / PAD_TAXELS, k % PAD_TAXELS));
+        if (u - footprint.offset).abs() < 0.5 * footprint.width {
+            stops_lo |= t < t_min && t >= t_min - reach;
+            stops_hi |= t > t_max && t <= t_max + reach;
+        }
+    }
     let half = 0.5 * PAD_PITCH_MM;
     Footprint {
-        lo: (t_min.is_finite() && on_pad(t_min - 2.0 * half)).then_some(t_min - half),
-        hi: (t_max.is_finite() && on_pad(t_max + 2.0 * half)).then_some(t_max + half),
+        lo: stops_lo.then_some(t_min - half),
+        hi: stops_hi.then_some(t_max + half),
         ..*footprint
     }
 }
