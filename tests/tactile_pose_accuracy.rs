@@ -25,7 +25,8 @@
 mod common;
 
 use common::synthetic_frames::{
-    PEGS, Peg, PegPose, SplitMix64, flip_taxels, random_poses, render_frame, true_contact,
+    PEGS, Peg, PegPose, SplitMix64, flip_taxels, random_poses, render_by_coverage, render_frame,
+    true_contact,
 };
 use reorient::tactile::footprint::Footprint;
 use reorient::tactile::image::taxel_centre;
@@ -250,4 +251,29 @@ fn fused_pose_meets_the_accuracy_targets() {
             );
         }
     }
+}
+
+/// The array model's clean frame (ideal array, grip at half coverage on the threshold) is
+/// the exact-coverage-above-½ frame, taxel for taxel, on every pose of the test.
+#[test]
+fn the_clean_array_model_thresholds_at_half_coverage() {
+    let mut taxels_on = 0;
+    for (i, peg) in PEGS.iter().enumerate() {
+        let inset = if peg.length > 60.0 { 8.0 } else { 10.0 };
+        for pose in random_poses(
+            peg,
+            FRAMES_PER_PEG,
+            0x7AC7_11E0 + i as u64,
+            inset,
+            MIN_ASPECT,
+        ) {
+            let (model, coverage) = (render_frame(peg, &pose), render_by_coverage(peg, &pose));
+            assert_eq!(model, coverage, "{} at {pose:?}", peg.name);
+            taxels_on += model.contact_count();
+        }
+    }
+    assert!(
+        taxels_on > 2 * FRAMES_PER_PEG * 80,
+        "{taxels_on} taxels on: frames not empty"
+    );
 }

@@ -1,10 +1,19 @@
 //! Synthetic tactile frames of a peg of known pose, for the accuracy test, the benchmark
 //! and the OpenCV comparison.
 //!
-//! [`render_frame`] is the array model used here: the peg's rectangular footprint at its
-//! pose, clipped to the pad, covers each taxel by an exact fraction (polygon ∩ square, by
-//! `PressureGrid::rasterise_polygon`), and a taxel is on above half coverage. When the
-//! sensor crate's array model lands, it replaces this one function.
+//! [`render_frame`] renders through the sensor crate's array model
+//! (`reorient_sensor::array::ArrayModel`, the model behind the simulated scanner): the
+//! peg's footprint is a contact region under a uniform grip pressure, each taxel reads its
+//! exactly covered share of it through the force–resistance curve and the readout chain
+//! (thesis appendix A2), and the comparator thresholds the voltage. "Clean" is the ideal
+//! array (no creep, uniform gain, no read noise) with the grip pressure chosen so that a
+//! half-covered taxel sits exactly on the threshold ([`half_coverage_pressure_kpa`]).
+//!
+//! Since every stage of that chain is monotone in the covered share, the comparator then
+//! fires exactly when the coverage reaches ½: the model's clean frame *is* "exact coverage
+//! above ½" ([`render_by_coverage`], by `PressureGrid::rasterise_polygon`), except on a
+//! taxel covered by exactly one half (a set of poses of measure zero). The accuracy test
+//! checks that on its frames.
 
 #![allow(dead_code)]
 
@@ -13,6 +22,9 @@ use reorient::mechanics::geometry::{Vec2, clip_to_box, rotation};
 use reorient::tactile::footprint::polygon_area_centroid;
 use reorient::tactile::image::TAXEL_COUNT;
 use reorient::tactile::{ContactImage, PAD_PITCH_MM, PAD_SIZE_MM, PAD_TAXELS};
+use reorient_sensor::array::{
+    ArrayModel, ArrayParams, ContactRegion, Polygon, TaxelLayout, load_for_pressure_n,
+};
 
 /// A peg's size (mm).
 #[derive(Debug, Clone, Copy)]
@@ -53,8 +65,47 @@ pub fn footprint(peg: &Peg, pose: &PegPose) -> Vec<Vec2> {
         .collect()
 }
 
-/// The frame the array reports for the peg at `pose` (see the module doc).
+/// The comparator level of the clean frames: the scanner's default threshold.
+pub const CLEAN_THRESHOLD: u8 = 27;
+
+/// The grip pressure (kPa) under which a half-covered taxel of an ideal array reads
+/// exactly the comparator's switching voltage for `level`: the force–resistance curve
+/// R(p) = R_sat + R_ref (p_ref/p)^n inverted at the conductance the threshold DAC
+/// stands for (volts = supply · feedback · G, `Readout::volts`), doubled.
+pub fn half_coverage_pressure_kpa(params: &ArrayParams, level: u8) -> f64 {
+    let readout = params.readout;
+    let conductance_ms =
+        readout.threshold_volts(level) / (readout.supply_v * readout.feedback_kohm);
+    let curve = params.curve;
+    let excess = (1.0 / conductance_ms - curve.saturation_kohm) / curve.reference_kohm;
+    2.0 * curve.reference_kpa / excess.powf(1.0 / curve.exponent)
+}
+
+/// The clean frame the array model reports for the peg at `pose` (see the module doc):
+/// the ideal array, the footprint carrying the half-coverage grip, thresholded at
+/// [`CLEAN_THRESHOLD`].
 pub fn render_frame(peg: &Peg, pose: &PegPose) -> ContactImage {
+    let layout = TaxelLayout::default();
+    let params = ArrayParams::ideal();
+    let mut model = ArrayModel::new(layout, params).expect("the ideal array is valid");
+    let vertices = footprint(peg, pose).iter().map(|p| [p.x, p.y]).collect();
+    let polygon = Polygon::new(vertices).expect("a rectangle is a polygon");
+    let on_pad = polygon.area_in_rect(&layout.pad());
+    let pressure = half_coverage_pressure_kpa(&params, CLEAN_THRESHOLD);
+    let region =
+        ContactRegion::new(polygon, load_for_pressure_n(pressure, on_pad)).expect("a finite load");
+    let sensed = model.sense(0.0, &[region]).expect("time 0 is valid");
+    ContactImage::from_bits(
+        (0..TAXEL_COUNT)
+            .map(|k| sensed.comparator(k, CLEAN_THRESHOLD))
+            .collect(),
+    )
+    .expect("44×44 taxels")
+}
+
+/// The frame of exact coverage above ½: each taxel on when the footprint covers more
+/// than half its square (`PressureGrid::rasterise_polygon`).
+pub fn render_by_coverage(peg: &Peg, pose: &PegPose) -> ContactImage {
     let grid = PressureGrid::rasterise_polygon(
         PAD_TAXELS,
         PAD_TAXELS,
