@@ -5,15 +5,14 @@
 //! notes how sensitive they are to it) and add spurious Hough votes: isolated flipped
 //! taxels, in the background or inside the patch, and small detached blobs. An on taxel
 //! with no on 8-neighbour is cleared; an off taxel whose four in-pad 4-neighbours are all
-//! on is set; then the largest 4-connected component is kept (imageproc's
-//! `connected_components`, a two-pass union-find labelling). Four-connectivity drops a
+//! on is set; then the largest 4-connected component is kept (union-find over the row
+//! runs, on 44-bit row masks: a few runs a row, not 1936 taxels; imageproc's
+//! `connected_components` labelled every pixel and took 9 µs of a 20 µs budget).
+//! Four-connectivity drops a
 //! speck that touches the patch only at a corner; a peg at least one pitch wide is always
 //! 4-connected.
 
-use image::{GrayImage, Luma};
-use imageproc::region_labelling::{Connectivity, connected_components};
-
-use super::image::{ContactImage, PAD_TAXELS, TAXEL_COUNT};
+use super::image::{ContactImage, PAD_TAXELS, ROW_MASK};
 
 /// What the cleanup did to a frame.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -30,10 +29,12 @@ pub struct Cleaned {
 
 /// Remove isolated taxels, fill pinholes and keep the main component.
 pub fn clean_contact_image(image: &ContactImage) -> Cleaned {
-    let (despeckled, isolated_removed, pinholes_filled) = remove_isolated_taxels(image);
-    let (image, minor_components_dropped) = keep_main_component(&despeckled);
+    let (despeckled, isolated_removed, pinholes_filled) = despeckle_rows(&image.row_masks());
+    let main = main_component_rows(&despeckled);
+    let ones = |rs: &[u64; PAD_TAXELS]| rs.iter().map(|m| m.count_ones() as usize).sum::<usize>();
+    let minor_components_dropped = ones(&despeckled) - ones(&main);
     Cleaned {
-        image,
+        image: image.with_row_masks(&main),
         isolated_removed,
         pinholes_filled,
         minor_components_dropped,
@@ -41,62 +42,117 @@ pub fn clean_contact_image(image: &ContactImage) -> Cleaned {
 }
 
 /// Clear on taxels without an on 8-neighbour and set off taxels whose in-pad 4-neighbours
-/// are all on (at least two of them). Returns the image and the two counts.
+/// are all on (every taxel of the 44 × 44 pad has at least two). Both rules read the
+/// original frame. Returns the image and the two counts.
 pub fn remove_isolated_taxels(image: &ContactImage) -> (ContactImage, usize, usize) {
-    // The frame in a zero border, so that every neighbour is one index step away.
-    const W: usize = PAD_TAXELS + 2;
-    let mut padded = [0u8; W * W];
-    for (k, &b) in image.bits().iter().enumerate() {
-        padded[(k / PAD_TAXELS + 1) * W + k % PAD_TAXELS + 1] = u8::from(b);
-    }
+    let (rows, removed, filled) = despeckle_rows(&image.row_masks());
+    (image.with_row_masks(&rows), removed, filled)
+}
+
+/// [`remove_isolated_taxels`] on row masks (bit c of row r is taxel (r, c)), 44 taxels
+/// at a time: the left neighbour of bit c is bit c of `m << 1`, the right one of `m >> 1`.
+fn despeckle_rows(rows: &[u64; PAD_TAXELS]) -> ([u64; PAD_TAXELS], usize, usize) {
     let last = PAD_TAXELS - 1;
-    let mut bits = image.bits().to_vec();
+    let mut out = [0u64; PAD_TAXELS];
     let (mut removed, mut filled) = (0, 0);
-    for (k, bit) in bits.iter_mut().enumerate() {
-        let (r, c) = (k / PAD_TAXELS, k % PAD_TAXELS);
-        let i = (r + 1) * W + c + 1;
-        let n4 = padded[i - 1] + padded[i + 1] + padded[i - W] + padded[i + W];
-        if *bit {
-            let corners =
-                padded[i - W - 1] + padded[i - W + 1] + padded[i + W - 1] + padded[i + W + 1];
-            if n4 + corners == 0 {
-                *bit = false;
-                removed += 1;
-            }
-        } else {
-            let in_pad =
-                4 - u8::from(r == 0) - u8::from(r == last) - u8::from(c == 0) - u8::from(c == last);
-            if in_pad >= 2 && n4 == in_pad {
-                *bit = true;
-                filled += 1;
+    for r in 0..PAD_TAXELS {
+        let mid = rows[r];
+        let up = if r > 0 { rows[r - 1] } else { 0 };
+        let down = if r < last { rows[r + 1] } else { 0 };
+        let vertical = up | down;
+        let n8 = (vertical | mid << 1 | mid >> 1 | vertical << 1 | vertical >> 1) & ROW_MASK;
+        let isolated = mid & !n8;
+        // A neighbour off the pad counts as on: only in-pad neighbours must be.
+        let left = mid << 1 | 1;
+        let right = mid >> 1 | 1 << last;
+        let up_on = if r > 0 { up } else { ROW_MASK };
+        let down_on = if r < last { down } else { ROW_MASK };
+        let pinholes = !mid & left & right & up_on & down_on & ROW_MASK;
+        removed += isolated.count_ones() as usize;
+        filled += pinholes.count_ones() as usize;
+        out[r] = (mid & !isolated) | pinholes;
+    }
+    (out, removed, filled)
+}
+
+/// Keep the largest 4-connected component of on taxels (ties: the one met first in
+/// raster order). Returns the image and how many on taxels were dropped.
+pub fn keep_main_component(image: &ContactImage) -> (ContactImage, usize) {
+    let rows = image.row_masks();
+    let main = main_component_rows(&rows);
+    let count = |rs: &[u64; PAD_TAXELS]| rs.iter().map(|m| m.count_ones() as usize).sum::<usize>();
+    (image.with_row_masks(&main), count(&rows) - count(&main))
+}
+
+/// A run of on taxels in one row (its column mask), its union-find parent, and the size
+/// of its component while it is a root.
+#[derive(Debug, Clone, Copy)]
+struct Run {
+    row: usize,
+    mask: u64,
+    parent: usize,
+    size: usize,
+}
+
+/// The largest 4-connected component, labelled by runs (row segments) with union-find:
+/// two runs in adjacent rows are 4-connected exactly when their column masks overlap.
+/// A frame has a few runs per row, so this touches each run and each overlapping pair
+/// once, not every taxel.
+fn main_component_rows(rows: &[u64; PAD_TAXELS]) -> [u64; PAD_TAXELS] {
+    let mut runs: Vec<Run> = Vec::with_capacity(128);
+    let mut row_start = [0usize; PAD_TAXELS + 1];
+    for (r, &m) in rows.iter().enumerate() {
+        row_start[r] = runs.len();
+        let mut rest = m;
+        while rest != 0 {
+            let start = rest.trailing_zeros();
+            let length = (!(rest >> start)).trailing_zeros();
+            let mask = ((1u64 << length) - 1) << start;
+            rest &= !mask;
+            let index = runs.len();
+            runs.push(Run {
+                row: r,
+                mask,
+                parent: index,
+                size: length as usize,
+            });
+        }
+    }
+    row_start[PAD_TAXELS] = runs.len();
+    fn root(runs: &mut [Run], mut i: usize) -> usize {
+        while runs[i].parent != i {
+            runs[i].parent = runs[runs[i].parent].parent;
+            i = runs[i].parent;
+        }
+        i
+    }
+    for r in 1..PAD_TAXELS {
+        for i in row_start[r]..row_start[r + 1] {
+            for j in row_start[r - 1]..row_start[r] {
+                if runs[i].mask & runs[j].mask != 0 {
+                    let (a, b) = (root(&mut runs, i), root(&mut runs, j));
+                    // The root is the earlier run, so ties go to raster order.
+                    let (keep, join) = (a.min(b), a.max(b));
+                    if keep != join {
+                        runs[join].parent = keep;
+                        runs[keep].size += runs[join].size;
+                    }
+                }
             }
         }
     }
-    (image.with_bits(bits), removed, filled)
-}
-
-/// Keep the largest 4-connected component of on taxels. Returns the image and how many
-/// on taxels were dropped.
-pub fn keep_main_component(image: &ContactImage) -> (ContactImage, usize) {
-    let side = PAD_TAXELS as u32;
-    let mask = GrayImage::from_fn(side, side, |x, y| {
-        Luma([u8::from(image.bits()[(y * side + x) as usize]) * 255])
-    });
-    let labels = connected_components(&mask, Connectivity::Four, Luma([0u8]));
-    let label_of = |k: usize| labels.as_raw()[k] as usize;
-    let mut sizes = vec![0usize; TAXEL_COUNT + 1];
-    for k in 0..TAXEL_COUNT {
-        sizes[label_of(k)] += 1;
+    let main = (0..runs.len())
+        .filter(|&i| runs[i].parent == i)
+        .max_by_key(|&i| (runs[i].size, std::cmp::Reverse(i)));
+    let mut out = [0u64; PAD_TAXELS];
+    if let Some(main) = main {
+        for i in 0..runs.len() {
+            if root(&mut runs, i) == main {
+                out[runs[i].row] |= runs[i].mask;
+            }
+        }
     }
-    sizes[0] = 0;
-    let main = (1..sizes.len())
-        .max_by_key(|&l| (sizes[l], std::cmp::Reverse(l)))
-        .filter(|&l| sizes[l] > 0);
-    let bits: Vec<bool> = (0..TAXEL_COUNT)
-        .map(|k| main.is_some_and(|m| label_of(k) == m))
-        .collect();
-    let dropped = image.contact_count() - bits.iter().filter(|&&b| b).count();
-    (image.with_bits(bits), dropped)
+    out
 }
 
 #[cfg(test)]
@@ -122,6 +178,60 @@ mod tests {
         // The diagonal speck at (9,4) and the 3×3 blob are separate 4-components.
         assert_eq!(cleaned.minor_components_dropped, 1 + 9);
         assert_eq!(cleaned.image, ContactImage::from_fn(&inside));
+    }
+
+    /// The reference: every rule taxel by taxel, components by flood fill.
+    fn naive_cleanup(image: &ContactImage) -> ContactImage {
+        let n = PAD_TAXELS as isize;
+        let on = |r: isize, c: isize| image.is_contact(r, c);
+        let despeckled = ContactImage::from_fn(|r, c| {
+            let (r, c) = (r as isize, c as isize);
+            let n8 = (-1..=1).flat_map(|dr| (-1..=1).map(move |dc| (dr, dc)));
+            let any8 = n8
+                .filter(|&d| d != (0, 0))
+                .any(|(dr, dc)| on(r + dr, c + dc));
+            let n4 = [(0, 1), (0, -1), (1, 0), (-1, 0)].map(|(dr, dc)| (r + dr, c + dc));
+            let all4 = n4
+                .iter()
+                .all(|&(a, b)| !(0..n).contains(&a) || !(0..n).contains(&b) || on(a, b));
+            if on(r, c) { any8 } else { all4 }
+        });
+        let mut label = vec![usize::MAX; PAD_TAXELS * PAD_TAXELS];
+        let mut sizes = Vec::new();
+        for start in 0..label.len() {
+            if !despeckled.bits()[start] || label[start] != usize::MAX {
+                continue;
+            }
+            let (mut stack, mut size) = (vec![start], 0);
+            label[start] = sizes.len();
+            while let Some(k) = stack.pop() {
+                size += 1;
+                let (r, c) = ((k / PAD_TAXELS) as isize, (k % PAD_TAXELS) as isize);
+                for (a, b) in [(r, c + 1), (r, c - 1), (r + 1, c), (r - 1, c)] {
+                    let j = (a * n + b) as usize;
+                    if despeckled.is_contact(a, b) && label[j] == usize::MAX {
+                        label[j] = sizes.len();
+                        stack.push(j);
+                    }
+                }
+            }
+            sizes.push(size);
+        }
+        let main = (0..sizes.len()).max_by_key(|&l| (sizes[l], std::cmp::Reverse(l)));
+        ContactImage::from_fn(|r, c| main.is_some_and(|m| label[r * PAD_TAXELS + c] == m))
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
+        /// The row-mask cleanup is the taxel-by-taxel one, on frames of any density.
+        #[test]
+        fn row_masks_agree_with_the_naive_cleanup(
+            bits in proptest::collection::vec(0u8..8, PAD_TAXELS * PAD_TAXELS),
+            density in 1u8..8,
+        ) {
+            let image = ContactImage::from_bits(bits.iter().map(|&b| b < density).collect()).unwrap();
+            proptest::prop_assert_eq!(clean_contact_image(&image).image, naive_cleanup(&image));
+        }
     }
 
     #[test]

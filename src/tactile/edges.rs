@@ -14,7 +14,7 @@
 
 use crate::mechanics::geometry::Vec2;
 
-use super::image::{ContactImage, PAD_PITCH_MM, PAD_TAXELS, inside_pad, taxel_centre};
+use super::image::{ContactImage, PAD_PITCH_MM, PAD_TAXELS, ROW_MASK, taxel_centre};
 
 /// A taxel on the boundary of the contact region.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,35 +25,76 @@ pub struct EdgePoint {
     pub gradient: Vec2,
 }
 
-/// Every taxel where the centre-difference gradient of the contact function is non-zero.
+/// Every taxel where the centre-difference gradient of the contact function is non-zero,
+/// in raster order. Computed on row masks: with the border replicated, the left
+/// neighbour of column c is bit c of `m << 1` (and column 0 its own), so the taxels with
+/// g_x ≠ 0 are `left ^ right` and those with g_y ≠ 0 `up ^ down`, 44 at a time.
 pub fn centre_difference_edges(image: &ContactImage) -> Vec<EdgePoint> {
-    let mut points = Vec::new();
-    let n = PAD_TAXELS as isize;
-    for r in 0..n {
-        for c in 0..n {
-            let gx = replicated(image, r, c + 1, r, c) - replicated(image, r, c - 1, r, c);
-            let gy = replicated(image, r + 1, c, r, c) - replicated(image, r - 1, c, r, c);
-            if gx != 0.0 || gy != 0.0 {
-                points.push(EdgePoint {
-                    position: taxel_centre(r as usize, c as usize),
-                    gradient: Vec2::new(gx, gy) / (2.0 * PAD_PITCH_MM),
-                });
-            }
+    let rows = image.row_masks();
+    let last = PAD_TAXELS - 1;
+    let scale = 1.0 / (2.0 * PAD_PITCH_MM);
+    let mut points = Vec::with_capacity(256);
+    for r in 0..PAD_TAXELS {
+        let mid = rows[r];
+        let left = (mid << 1 | mid & 1) & ROW_MASK;
+        let right = mid >> 1 | mid & 1 << last;
+        let up = if r > 0 { rows[r - 1] } else { mid };
+        let down = if r < last { rows[r + 1] } else { mid };
+        let mut marked = (left ^ right) | (up ^ down);
+        while marked != 0 {
+            let c = marked.trailing_zeros() as usize;
+            marked &= marked - 1;
+            let bit = |m: u64| f64::from((m >> c & 1) as u8);
+            points.push(EdgePoint {
+                position: taxel_centre(r, c),
+                gradient: Vec2::new(bit(right) - bit(left), bit(down) - bit(up)) * scale,
+            });
         }
     }
     points
 }
 
-/// b at (r, c), or at (r0, c0) when (r, c) is off the pad.
-#[inline]
-fn replicated(image: &ContactImage, r: isize, c: isize, r0: isize, c0: isize) -> f64 {
-    let (r, c) = if inside_pad(r, c) { (r, c) } else { (r0, c0) };
-    f64::from(u8::from(image.is_contact(r, c)))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The centre difference taxel by taxel, the border replicated.
+    fn naive_edges(image: &ContactImage) -> Vec<EdgePoint> {
+        let b = |r: isize, c: isize, r0: isize, c0: isize| {
+            let (r, c) = if crate::tactile::image::inside_pad(r, c) {
+                (r, c)
+            } else {
+                (r0, c0)
+            };
+            f64::from(u8::from(image.is_contact(r, c)))
+        };
+        let n = PAD_TAXELS as isize;
+        let mut points = Vec::new();
+        for r in 0..n {
+            for c in 0..n {
+                let gx = b(r, c + 1, r, c) - b(r, c - 1, r, c);
+                let gy = b(r + 1, c, r, c) - b(r - 1, c, r, c);
+                if gx != 0.0 || gy != 0.0 {
+                    points.push(EdgePoint {
+                        position: taxel_centre(r as usize, c as usize),
+                        gradient: Vec2::new(gx, gy) / (2.0 * PAD_PITCH_MM),
+                    });
+                }
+            }
+        }
+        points
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(128))]
+        #[test]
+        fn row_masks_agree_with_the_naive_centre_difference(
+            bits in proptest::collection::vec(proptest::prelude::any::<bool>(), PAD_TAXELS * PAD_TAXELS),
+        ) {
+            let image = ContactImage::from_bits(bits).unwrap();
+            proptest::prop_assert_eq!(centre_difference_edges(&image), naive_edges(&image));
+        }
+    }
 
     #[test]
     fn block_edges_are_two_taxels_deep_and_point_inwards() {

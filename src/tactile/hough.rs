@@ -20,6 +20,7 @@
 //! here: it fixes the bins at 1° and whole pixels, measures ρ from the image corner,
 //! does not wrap its peak suppression at 0°/180°, and returns bins, not fitted lines.
 
+use std::borrow::Cow;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
@@ -86,8 +87,8 @@ pub struct HoughLine {
 }
 
 /// (cos θ_k, sin θ_k) for the bins of [0, π); the default resolution's table is built
-/// once per process.
-fn cos_sin_table(n_theta: usize) -> Vec<(f64, f64)> {
+/// once per process and borrowed.
+fn cos_sin_table(n_theta: usize) -> Cow<'static, [(f64, f64)]> {
     static DEFAULT: OnceLock<Vec<(f64, f64)>> = OnceLock::new();
     let build = |n: usize| -> Vec<(f64, f64)> {
         (0..n)
@@ -99,20 +100,30 @@ fn cos_sin_table(n_theta: usize) -> Vec<(f64, f64)> {
     };
     let default_bins = HoughConfig::default().theta_bins;
     if n_theta == default_bins {
-        DEFAULT.get_or_init(|| build(default_bins)).clone()
+        Cow::Borrowed(DEFAULT.get_or_init(|| build(default_bins)))
     } else {
-        build(n_theta)
+        Cow::Owned(build(n_theta))
     }
 }
 
-/// The accumulator: `votes[i_rho · n_theta + i_theta]` (θ fastest: a point's votes in
-/// neighbouring θ bins land in neighbouring cells).
+/// Marks a θ bin outside the windows (no column in the accumulator).
+const NO_COLUMN: u32 = u32::MAX;
+
+/// The accumulator over the voted θ bins only: `votes[i_rho · n_cols + j]` for the j-th
+/// voted bin `columns[j]` (θ fastest: a point's votes in neighbouring θ bins land in
+/// neighbouring cells). With windows about the moments' axis that is ~50 of 360 bins,
+/// so the array is a few kilobytes, not ~90, and peak finding scans only those.
 struct Accumulator {
     n_theta: usize,
     n_rho: usize,
     half_rho: usize,
     rho_step: f64,
     inv_rho_step: f64,
+    /// The θ bin of each column, increasing.
+    columns: Vec<usize>,
+    /// The column of each θ bin, or `NO_COLUMN`.
+    slot: Vec<u32>,
+    /// (cos θ, sin θ) of each column.
     cos_sin: Vec<(f64, f64)>,
     votes: Vec<u32>,
 }
@@ -123,35 +134,59 @@ impl Accumulator {
         let rho_step = config.rho_step.max(1e-3);
         let half_rho = (PAD_SIZE_MM / std::f64::consts::SQRT_2 / rho_step).ceil() as usize + 1;
         let n_rho = 2 * half_rho + 1;
-        let cos_sin = cos_sin_table(n_theta);
+        let table = cos_sin_table(n_theta);
+        let step = PI / n_theta as f64;
+        let columns: Vec<usize> = (0..n_theta)
+            .filter(|&k| {
+                config.theta_windows.is_empty()
+                    || config
+                        .theta_windows
+                        .iter()
+                        .any(|&(c, half)| axis_angle_difference(k as f64 * step, c).abs() <= half)
+            })
+            .collect();
+        let mut slot = vec![NO_COLUMN; n_theta];
+        for (j, &k) in columns.iter().enumerate() {
+            slot[k] = j as u32;
+        }
+        let cos_sin = columns.iter().map(|&k| table[k]).collect();
+        let n_cols = columns.len();
         Self {
             n_theta,
             n_rho,
             half_rho,
             rho_step,
             inv_rho_step: 1.0 / rho_step,
+            columns,
+            slot,
             cos_sin,
-            votes: vec![0; n_theta * n_rho],
+            votes: vec![0; n_cols * n_rho],
         }
+    }
+
+    fn n_cols(&self) -> usize {
+        self.columns.len()
     }
 
     fn theta(&self, k: usize) -> f64 {
         k as f64 * PI / self.n_theta as f64
     }
 
+    /// One vote of the point at `d` (from the pad centre) in column `j`.
     #[inline]
-    fn vote(&mut self, d: Vec2, k: usize) {
-        let (c, s) = self.cos_sin[k];
+    fn vote(&mut self, d: Vec2, j: usize) {
+        let (c, s) = self.cos_sin[j];
         // Shifted to be positive so that truncation rounds (no libm `round` per vote).
         let shifted = (d.x * c + d.y * s) * self.inv_rho_step + self.half_rho as f64 + 0.5;
         let i = shifted as usize;
         if shifted >= 0.0 && i < self.n_rho {
-            self.votes[i * self.n_theta + k] += 1;
+            let n_cols = self.columns.len();
+            self.votes[i * n_cols + j] += 1;
         }
     }
 
     /// Votes at (θ bin k, ρ bin i) for any integer k: past either end of [0, π) the line
-    /// continues with ρ negated.
+    /// continues with ρ negated; a bin outside the windows has none.
     fn at(&self, k: isize, i: isize) -> u32 {
         let n = self.n_theta as isize;
         let turns = k.div_euclid(n);
@@ -161,16 +196,20 @@ impl Accumulator {
         } else {
             2 * self.half_rho as isize - i
         };
-        if (0..self.n_rho as isize).contains(&i) {
-            self.votes[i as usize * self.n_theta + k]
+        let j = self.slot[k];
+        if j != NO_COLUMN && (0..self.n_rho as isize).contains(&i) {
+            self.votes[i as usize * self.n_cols() + j as usize]
         } else {
             0
         }
     }
 
-    /// Whether bin (k, i) is the first maximum of its window (ties go to the earlier bin).
-    fn is_peak(&self, k: usize, i: usize, window: (usize, usize)) -> bool {
-        let v = self.votes[i * self.n_theta + k];
+    /// Whether the cell (column j, ρ bin i) is the first maximum of its window (ties go
+    /// to the earlier bin).
+    fn is_peak(&self, j: usize, i: usize, window: (usize, usize)) -> bool {
+        let n_cols = self.n_cols();
+        let v = self.votes[i * n_cols + j];
+        let k = self.columns[j];
         let beaten = |dk: isize, di: isize| {
             let other = self.at(k as isize + dk, i as isize + di);
             other > v || (other == v && (dk, di) < (0, 0))
@@ -186,11 +225,14 @@ impl Accumulator {
             (1, 0),
             (1, 1),
         ];
-        let interior = (1..self.n_theta - 1).contains(&k) && (1..self.n_rho - 1).contains(&i);
+        // Columns j ± 1 are bins k ± 1 inside a window: direct indexing, no wrap.
+        let interior = (1..n_cols - 1).contains(&j)
+            && self.columns[j - 1] + 1 == k
+            && self.columns[j + 1] == k + 1
+            && (1..self.n_rho - 1).contains(&i);
         if interior {
-            // Direct indexing inside the array: no wrap to handle.
             let at = |dk: isize, di: isize| {
-                self.votes[(i as isize + di) as usize * self.n_theta + (k as isize + dk) as usize]
+                self.votes[(i as isize + di) as usize * n_cols + (j as isize + dk) as usize]
             };
             if near.iter().any(|&(dk, di)| {
                 let other = at(dk, di);
@@ -206,36 +248,16 @@ impl Accumulator {
     }
 }
 
-/// Which θ bins lie in the configured windows (all when there are none).
-fn window_mask(config: &HoughConfig, n_theta: usize) -> Vec<bool> {
-    let step = PI / n_theta as f64;
-    (0..n_theta)
-        .map(|k| {
-            config.theta_windows.is_empty()
-                || config
-                    .theta_windows
-                    .iter()
-                    .any(|&(c, half)| axis_angle_difference(k as f64 * step, c).abs() <= half)
-        })
-        .collect()
-}
-
-/// Vote for the bins of one point: the gate about its gradient direction, intersected
-/// with the windows (`window_bins`, when there are windows).
-fn vote_point(
-    acc: &mut Accumulator,
-    config: &HoughConfig,
-    window_bins: &[usize],
-    d: Vec2,
-    gradient: Vec2,
-) {
-    if !window_bins.is_empty() {
+/// Vote for the bins of one point: in window mode every column whose normal is within
+/// the gate of the point's gradient direction; over all angles the bins of the gate.
+fn vote_point(acc: &mut Accumulator, config: &HoughConfig, d: Vec2, gradient: Vec2) {
+    if !config.theta_windows.is_empty() {
         let g = gradient.normalize();
         let cos_gate = config.gradient_gate.cos();
-        for &k in window_bins {
-            let (c, s) = acc.cos_sin[k];
+        for j in 0..acc.n_cols() {
+            let (c, s) = acc.cos_sin[j];
             if (g.x * c + g.y * s).abs() >= cos_gate {
-                acc.vote(d, k);
+                acc.vote(d, j);
             }
         }
         return;
@@ -253,6 +275,7 @@ fn vote_point(
         } else {
             k
         };
+        // Without windows every bin is a column, in order.
         acc.vote(d, k as usize);
     }
 }
@@ -260,23 +283,11 @@ fn vote_point(
 /// Hough lines of the edge points, strongest first, each refined by least squares.
 pub fn hough_lines(points: &[EdgePoint], config: &HoughConfig) -> Vec<HoughLine> {
     let mut acc = Accumulator::new(config);
-    let mask = window_mask(config, acc.n_theta);
-    let window_bins: Vec<usize> = if config.theta_windows.is_empty() {
-        Vec::new()
-    } else {
-        (0..acc.n_theta).filter(|&k| mask[k]).collect()
-    };
     let origin = pad_centre();
     for p in points {
-        vote_point(
-            &mut acc,
-            config,
-            &window_bins,
-            p.position - origin,
-            p.gradient,
-        );
+        vote_point(&mut acc, config, p.position - origin, p.gradient);
     }
-    let peaks = find_peaks(&acc, &mask, config);
+    let peaks = find_peaks(&acc, config);
     let mut lines: Vec<HoughLine> = peaks
         .into_iter()
         .filter_map(|(k, i, votes)| {
@@ -289,18 +300,20 @@ pub fn hough_lines(points: &[EdgePoint], config: &HoughConfig) -> Vec<HoughLine>
     lines
 }
 
-fn find_peaks(acc: &Accumulator, mask: &[bool], config: &HoughConfig) -> Vec<(usize, usize, u32)> {
+/// The peaks as (θ bin, ρ bin, votes), strongest first.
+fn find_peaks(acc: &Accumulator, config: &HoughConfig) -> Vec<(usize, usize, u32)> {
     let strongest = acc.votes.iter().copied().max().unwrap_or(0);
     let floor = config
         .min_votes
         .max((config.min_relative_votes * f64::from(strongest)).ceil() as u32)
         .max(1);
     let mut peaks = Vec::new();
+    let n_cols = acc.n_cols();
     for i in 0..acc.n_rho {
-        for k in (0..acc.n_theta).filter(|&k| mask[k]) {
-            let v = acc.votes[i * acc.n_theta + k];
-            if v >= floor && acc.is_peak(k, i, config.suppression) {
-                peaks.push((k, i, v));
+        for j in 0..n_cols {
+            let v = acc.votes[i * n_cols + j];
+            if v >= floor && acc.is_peak(j, i, config.suppression) {
+                peaks.push((acc.columns[j], i, v));
             }
         }
     }

@@ -10,6 +10,9 @@ pub use crate::mechanics::region::grid::{PAD_PITCH_MM, PAD_TAXELS};
 
 /// Number of taxels in a frame.
 pub const TAXEL_COUNT: usize = PAD_TAXELS * PAD_TAXELS;
+
+/// The mask of a full row: bits 0 … 43.
+pub const ROW_MASK: u64 = (1 << PAD_TAXELS) - 1;
 /// Side of the pad (mm).
 pub const PAD_SIZE_MM: f64 = PAD_TAXELS as f64 * PAD_PITCH_MM;
 
@@ -72,6 +75,28 @@ impl ContactImage {
     }
 
     /// The row-major contact flags.
+    /// The bits as one 44-bit mask per row (bit c is column c): the form the cleanup,
+    /// the edge mask and the band searches work on, 44 taxels at a time.
+    pub fn row_masks(&self) -> [u64; PAD_TAXELS] {
+        let mut rows = [0u64; PAD_TAXELS];
+        for (row, bits) in rows.iter_mut().zip(self.bits.chunks_exact(PAD_TAXELS)) {
+            *row = bits
+                .iter()
+                .enumerate()
+                .fold(0, |m, (c, &b)| m | (u64::from(b) << c));
+        }
+        rows
+    }
+
+    /// The same frame (raw levels kept) with the bits of `rows` (one mask per row).
+    pub(crate) fn with_row_masks(&self, rows: &[u64; PAD_TAXELS]) -> Self {
+        self.with_bits(
+            rows.iter()
+                .flat_map(|&m| (0..PAD_TAXELS).map(move |c| m >> c & 1 == 1))
+                .collect(),
+        )
+    }
+
     pub fn bits(&self) -> &[bool] {
         &self.bits
     }
@@ -97,6 +122,37 @@ impl ContactImage {
                 || self.is_contact(i, last)
         })
     }
+}
+
+/// The taxels within `radius` taxels (Chebyshev distance) of both an on and an off
+/// taxel of `rows`: a band about the patch's boundary, `2·radius` taxels wide. The fits
+/// evaluate only these (a few hundred taxels, not 1936); a footprint boundary within a
+/// pitch or two of the patch's lies inside the band.
+pub fn boundary_band(rows: &[u64; PAD_TAXELS], radius: usize) -> [u64; PAD_TAXELS] {
+    let off = rows.map(|m| !m & ROW_MASK);
+    let (near_on, near_off) = (dilate(rows, radius), dilate(&off, radius));
+    std::array::from_fn(|r| near_on[r] & near_off[r])
+}
+
+/// Chebyshev dilation of row masks by `radius` taxels (off the pad stays empty).
+fn dilate(rows: &[u64; PAD_TAXELS], radius: usize) -> [u64; PAD_TAXELS] {
+    let across: [u64; PAD_TAXELS] =
+        rows.map(|m| (1..=radius).fold(m, |acc, k| acc | m << k | m >> k) & ROW_MASK);
+    std::array::from_fn(|r| {
+        let (lo, hi) = (r.saturating_sub(radius), (r + radius).min(PAD_TAXELS - 1));
+        across[lo..=hi].iter().fold(0, |acc, m| acc | m)
+    })
+}
+
+/// The (row, column) of every set bit of `rows`, in raster order.
+pub fn set_taxels(rows: &[u64; PAD_TAXELS]) -> impl Iterator<Item = (usize, usize)> + '_ {
+    rows.iter().enumerate().flat_map(|(r, &m)| {
+        std::iter::successors((m != 0).then_some(m), |&rest| {
+            let next = rest & (rest - 1);
+            (next != 0).then_some(next)
+        })
+        .map(move |rest| (r, rest.trailing_zeros() as usize))
+    })
 }
 
 /// Whether (r, c) indexes a taxel of the pad.

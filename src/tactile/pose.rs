@@ -249,8 +249,14 @@ fn hough_sides(
     let mut hough = config.hough.clone();
     if config.method == PoseMethod::Fused && moments.eccentricity() >= config.seed_eccentricity {
         let axis = moments.axis_angle();
-        // Only the long sides' normals: the ends come from the patch's extent.
+        // Only the long sides' normals: the ends come from the patch's extent. Two sides
+        // are wanted, so a few lines are enough (each refined line costs three passes
+        // over the edge points).
         hough.theta_windows = vec![(axis + FRAC_PI_2, config.seed_window)];
+        hough.max_lines = hough.max_lines.min(4);
+        // 1° bins in the window: the refinement fits each peak's points, so the bin only
+        // locates the line, and half the bins are half the votes.
+        hough.theta_bins = hough.theta_bins.min(180);
     }
     let lines = hough_lines(&centre_difference_edges(cleaned), &hough);
     let sides = pair_peg_sides(&lines, config.peg_width, &config.pairing)?;

@@ -21,7 +21,9 @@
 use crate::mechanics::geometry::Vec2;
 
 use super::footprint::Footprint;
-use super::image::{ContactImage, PAD_PITCH_MM, PAD_TAXELS, pad_centre, taxel_centre};
+use super::image::{
+    ContactImage, PAD_PITCH_MM, boundary_band, pad_centre, set_taxels, taxel_centre,
+};
 
 /// Taxels closer than this (mm) to both a side and an end are corner taxels.
 const CORNER_RADIUS: f64 = 0.75 * PAD_PITCH_MM;
@@ -83,15 +85,16 @@ pub fn centre_in_preimage(
     known_width: Option<f64>,
     config: &PreimageConfig,
 ) -> Option<Footprint> {
-    let (all, explained) = constraints_near(image, fit, config.band);
-    let consistent: Vec<Constraint> = all
-        .iter()
-        .zip(&explained)
-        .filter(|(_, e)| **e)
-        .map(|(c, _)| *c)
-        .collect();
-    let volume_of =
-        |cs: &[Constraint], theta: f64| slice_volume(&slice_at(cs, theta, fit), known_width);
+    let (constraints, explained) = constraints_near(image, fit, config.band);
+    let all = Grouped::of(constraints.iter());
+    let consistent = Grouped::of(
+        constraints
+            .iter()
+            .zip(&explained)
+            .filter(|(_, e)| **e)
+            .map(|(c, _)| c),
+    );
+    let volume_of = |cs: &Grouped, theta: f64| slice_volume(&cs.slice_at(theta, fit), known_width);
     // Every taxel first (a clean frame's preimage holds the truth, maybe not the fit);
     // then, if no angle near the fit reproduces them all (noise), those the fit explains.
     let (constraints, theta0) =
@@ -113,7 +116,7 @@ pub fn centre_in_preimage(
     }
     let theta = if mass > 0.0 { moment / mass } else { theta0 };
     Some(footprint_at(
-        &slice_at(&constraints, theta, fit),
+        &constraints.slice_at(theta, fit),
         theta,
         fit,
         known_width,
@@ -130,8 +133,11 @@ fn constraints_near(
     let origin = pad_centre();
     let frame = fit.axis_frame();
     let (mut out, mut explained) = (Vec::new(), Vec::new());
-    for (k, &on) in image.bits().iter().enumerate() {
-        let p = taxel_centre(k / PAD_TAXELS, k % PAD_TAXELS);
+    let rows = image.row_masks();
+    let radius = (band / PAD_PITCH_MM).ceil() as usize + 1;
+    for (r, c) in set_taxels(&boundary_band(&rows, radius)) {
+        let on = rows[r] >> c & 1 == 1;
+        let p = taxel_centre(r, c);
         let (t, v) = frame.coordinates(p);
         let u = v - fit.offset;
         let side = 0.5 * fit.width - u.abs();
@@ -166,39 +172,60 @@ fn constraints_near(
     (out, explained)
 }
 
-fn slice_at(constraints: &[Constraint], theta: f64, fit: &Footprint) -> Slice {
-    let inf = f64::INFINITY;
-    let mut s = Slice {
-        upper: (-inf, inf),
-        lower: (-inf, inf),
-        lo: (-inf, inf),
-        hi: (-inf, inf),
-    };
-    let (sin, cos) = theta.sin_cos();
-    for c in constraints {
-        let t = c.p.x * cos + c.p.y * sin;
-        let v = -c.p.x * sin + c.p.y * cos;
-        // Inside means v < b₊, v > b₋, t > lo, t < hi.
-        let (interval, value, inside_below) = match c.group {
-            Group::Upper => (&mut s.upper, v, true),
-            Group::Lower => (&mut s.lower, v, false),
-            Group::Lo => (&mut s.lo, t, false),
-            Group::Hi => (&mut s.hi, t, true),
+/// The constraints' taxel positions sorted by what they bound: for each parameter, the
+/// taxels bounding it from below and from above. Each slice then takes a plain max and
+/// min over short arrays (the volume is evaluated ~50 times per frame).
+struct Grouped {
+    /// Indexed by `2·group + from_above`.
+    lists: [Vec<Vec2>; 8],
+}
+
+impl Grouped {
+    fn of<'a>(constraints: impl Iterator<Item = &'a Constraint>) -> Self {
+        let mut lists: [Vec<Vec2>; 8] = Default::default();
+        for c in constraints {
+            // Inside means v < b₊, v > b₋, t > lo, t < hi: an inside-below value under
+            // an on taxel bounds its parameter from below.
+            let (index, inside_below) = match c.group {
+                Group::Upper => (0, true),
+                Group::Lower => (1, false),
+                Group::Lo => (2, false),
+                Group::Hi => (3, true),
+            };
+            let from_above = usize::from(c.on != inside_below);
+            lists[2 * index + from_above].push(c.p);
+        }
+        Self { lists }
+    }
+
+    fn slice_at(&self, theta: f64, fit: &Footprint) -> Slice {
+        let (sin, cos) = theta.sin_cos();
+        let v = |p: &Vec2| -p.x * sin + p.y * cos;
+        let t = |p: &Vec2| p.x * cos + p.y * sin;
+        let max = |list: &[Vec2], f: &dyn Fn(&Vec2) -> f64| {
+            list.iter().map(f).fold(f64::NEG_INFINITY, f64::max)
         };
-        // A parameter above an inside-below value: the value bounds it from below.
-        if c.on == inside_below {
-            interval.0 = interval.0.max(value);
-        } else {
-            interval.1 = interval.1.min(value);
+        let min = |list: &[Vec2], f: &dyn Fn(&Vec2) -> f64| {
+            list.iter().map(f).fold(f64::INFINITY, f64::min)
+        };
+        let l = &self.lists;
+        let interval =
+            |k: usize, f: &dyn Fn(&Vec2) -> f64| (max(&l[2 * k], f), min(&l[2 * k + 1], f));
+        Slice {
+            upper: interval(0, &v),
+            lower: interval(1, &v),
+            lo: if fit.lo.is_some() {
+                interval(2, &t)
+            } else {
+                (0.0, 1.0)
+            },
+            hi: if fit.hi.is_some() {
+                interval(3, &t)
+            } else {
+                (0.0, 1.0)
+            },
         }
     }
-    if fit.lo.is_none() {
-        s.lo = (0.0, 1.0);
-    }
-    if fit.hi.is_none() {
-        s.hi = (0.0, 1.0);
-    }
-    s
 }
 
 fn length(i: (f64, f64)) -> f64 {

@@ -25,7 +25,9 @@ use nalgebra::{SMatrix, SVector};
 use crate::mechanics::geometry::Vec2;
 
 use super::footprint::Footprint;
-use super::image::{ContactImage, PAD_PITCH_MM, PAD_SIZE_MM, PAD_TAXELS, taxel_centre};
+use super::image::{
+    ContactImage, PAD_PITCH_MM, PAD_TAXELS, boundary_band, set_taxels, taxel_centre,
+};
 
 type Params = SVector<f64, 5>;
 type Hessian = SMatrix<f64, 5, 5>;
@@ -54,8 +56,9 @@ impl Default for StripFitConfig {
         Self {
             softness: 0.3 * PAD_PITCH_MM,
             band: 2.0 * PAD_PITCH_MM,
-            max_iterations: 25,
-            angle_tolerance: 1e-5,
+            max_iterations: 12,
+            // 0.006°: the preimage centring moves the angle afterwards anyway.
+            angle_tolerance: 1e-4,
         }
     }
 }
@@ -92,8 +95,9 @@ struct Sample {
 pub fn with_visible_ends(image: &ContactImage, footprint: &Footprint) -> Footprint {
     let (mut t_min, mut t_max) = (f64::INFINITY, f64::NEG_INFINITY);
     let frame = footprint.axis_frame();
-    for (k, _) in image.bits().iter().enumerate().filter(|(_, b)| **b) {
-        let (t, _) = frame.coordinates(taxel_centre(k / PAD_TAXELS, k % PAD_TAXELS));
+    let rows = image.row_masks();
+    for (r, c) in set_taxels(&rows) {
+        let (t, _) = frame.coordinates(taxel_centre(r, c));
         t_min = t_min.min(t);
         t_max = t_max.max(t);
     }
@@ -104,10 +108,13 @@ pub fn with_visible_ends(image: &ContactImage, footprint: &Footprint) -> Footpri
             ..*footprint
         };
     }
+    // The end's off taxels lie within three taxels of the patch's last row across it.
     let reach = 2.0 * PAD_PITCH_MM;
+    let band = boundary_band(&rows, 3);
+    let off_near: [u64; PAD_TAXELS] = std::array::from_fn(|r| band[r] & !rows[r]);
     let (mut stops_lo, mut stops_hi) = (false, false);
-    for (k, _) in image.bits().iter().enumerate().filter(|(_, b)| !**b) {
-        let (t, u) = frame.coordinates(taxel_centre(k / PAD_TAXELS, k % PAD_TAXELS));
+    for (r, c) in set_taxels(&off_near) {
+        let (t, u) = frame.coordinates(taxel_centre(r, c));
         if (u - footprint.offset).abs() < 0.5 * footprint.width {
             stops_lo |= t < t_min && t >= t_min - reach;
             stops_hi |= t > t_max && t <= t_max + reach;
@@ -144,16 +151,20 @@ pub fn fit_strip(
     }
     let tau = config.softness;
     let mut step_scale = 1.0;
-    let (mut loss, mut g, mut h) = loss_gradient_hessian(&samples, &beta, seed, tau);
+    let (mut g, mut h) = gradient_hessian(&samples, &beta, seed, tau);
     let (mut iterations, mut converged) = (0, false);
     while iterations < config.max_iterations {
         iterations += 1;
         let step = newton_step(&g, &h, &active) * step_scale;
         let trial = beta + step;
-        let (trial_loss, tg, th) = loss_gradient_hessian(&samples, &trial, seed, tau);
-        if trial_loss <= loss + 1e-12 {
+        let (tg, th) = gradient_hessian(&samples, &trial, seed, tau);
+        // The step is a descent direction (H is positive definite); where the loss is
+        // still falling along it at the trial point, the loss, convex along the step
+        // near the optimum, is lower there. This derivative test needs no loss value,
+        // so no logarithm per taxel and iteration (it was a fifth of the pose's time).
+        if step.dot(&tg) <= 0.0 {
             beta = trial;
-            (loss, g, h) = (trial_loss, tg, th);
+            (g, h) = (tg, th);
             step_scale = (step_scale * 2.0).min(1.0);
             if step[THETA].abs() < config.angle_tolerance {
                 converged = true;
@@ -199,18 +210,18 @@ fn from_params(beta: &Params, seed: &Footprint) -> Footprint {
     }
 }
 
-/// The taxels within `band` of the seed footprint's boundary.
+/// The taxels within `band` of the seed footprint's boundary (searched in the image's
+/// boundary band: a seed within a pitch of the patch has its band inside it).
 fn samples_near_boundary(image: &ContactImage, seed: &Footprint, band: f64) -> Vec<Sample> {
     let beta = to_params(seed, None);
     let sin_cos = beta[THETA].sin_cos();
     let origin = super::image::pad_centre();
-    image
-        .bits()
-        .iter()
-        .enumerate()
-        .map(|(k, &b)| Sample {
-            p: taxel_centre(k / PAD_TAXELS, k % PAD_TAXELS) - origin,
-            y: if b { 1.0 } else { -1.0 },
+    let rows = image.row_masks();
+    let radius = (band / PAD_PITCH_MM).ceil() as usize + 1;
+    set_taxels(&boundary_band(&rows, radius))
+        .map(|(r, c)| Sample {
+            p: taxel_centre(r, c) - origin,
+            y: if rows[r] >> c & 1 == 1 { 1.0 } else { -1.0 },
         })
         .filter(|s| inside_distance(s.p, &beta, sin_cos, seed).0.abs() <= band)
         .collect()
@@ -237,31 +248,65 @@ fn inside_distance(p: Vec2, beta: &Params, (s, c): (f64, f64), seed: &Footprint)
     (d, grad)
 }
 
-/// The logistic loss, its gradient and its Gauss–Newton Hessian at β.
-fn loss_gradient_hessian(
+/// The gradient of the logistic loss and its Gauss–Newton Hessian at β.
+///
+/// Each taxel's ∂d/∂β has at most three non-zero entries (θ, offset and width for a
+/// side; θ and its end for an end), so the Hessian is accumulated entry by entry from
+/// those, not as 25-entry outer products: the per-taxel work is a third.
+fn gradient_hessian(
     samples: &[Sample],
     beta: &Params,
     seed: &Footprint,
     tau: f64,
-) -> (f64, Params, Hessian) {
-    let (mut loss, mut g, mut h) = (0.0, Params::zeros(), Hessian::zeros());
+) -> (Params, Hessian) {
     let sin_cos = beta[THETA].sin_cos();
+    // Sums of the side taxels' and each end's terms.
+    let [mut g0, mut g1, mut g2, mut g3, mut g4] = [0.0; 5];
+    let [mut h00, mut h01, mut h02, mut h03, mut h04] = [0.0; 5];
+    let [mut h11, mut h12, mut h22, mut h33, mut h44] = [0.0; 5];
     for s in samples {
         let (d, j) = inside_distance(s.p, beta, sin_cos, seed);
         let m = s.y * d / tau;
         let e = (-m.abs()).exp();
-        loss += m.min(0.0).abs() + e.ln_1p();
         // σ(−m) and σ(m)σ(−m), computed without overflow.
         let sig_neg = if m >= 0.0 {
             e / (1.0 + e)
         } else {
             1.0 / (1.0 + e)
         };
-        let curvature = sig_neg * (1.0 - sig_neg) / (tau * tau);
-        g -= j * (sig_neg * s.y / tau);
-        h += (j * j.transpose()) * curvature;
+        let w = sig_neg * (1.0 - sig_neg) / (tau * tau);
+        let gs = sig_neg * s.y / tau;
+        let j0 = j[THETA];
+        g0 -= j0 * gs;
+        h00 += j0 * j0 * w;
+        if j[LO] != 0.0 {
+            g3 -= j[LO] * gs;
+            h03 += j0 * j[LO] * w;
+            h33 += w;
+        } else if j[HI] != 0.0 {
+            g4 -= j[HI] * gs;
+            h04 += j0 * j[HI] * w;
+            h44 += w;
+        } else {
+            let (j1, j2) = (j[OFFSET], j[WIDTH]);
+            g1 -= j1 * gs;
+            g2 -= j2 * gs;
+            h01 += j0 * j1 * w;
+            h02 += j0 * j2 * w;
+            h11 += j1 * j1 * w;
+            h12 += j1 * j2 * w;
+            h22 += j2 * j2 * w;
+        }
     }
-    (loss, g, h)
+    let g = Params::from([g0, g1, g2, g3, g4]);
+    let h = Hessian::from_row_slice(&[
+        h00, h01, h02, h03, h04, //
+        h01, h11, h12, 0.0, 0.0, //
+        h02, h12, h22, 0.0, 0.0, //
+        h03, 0.0, 0.0, h33, 0.0, //
+        h04, 0.0, 0.0, 0.0, h44,
+    ]);
+    (g, h)
 }
 
 /// The damped Gauss–Newton step on the active parameters, limited to a few degrees and
