@@ -157,3 +157,59 @@ fn bad_input_is_refused_clearly() {
         "{help}"
     );
 }
+
+/// `--calibration FILE` (or the XDG default file) sets the threshold sent to the scanner
+/// and, in raw mode, compensates creep; `--threshold` overrides it; a malformed or
+/// missing explicit file is refused naming it.
+#[test]
+fn the_calibration_is_loaded_at_start() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("cal.toml");
+    std::fs::write(&file, "[threshold]\nlevel = 40\nmethod = \"sweep\"\n").unwrap();
+    let path = file.display();
+    let at_27 = reorient_json("scan --frames 5 --json");
+    let at_40 = reorient_json(&format!("scan --frames 5 --calibration {path} --json"));
+    assert_eq!(
+        (number(&at_27, "threshold"), number(&at_40, "threshold")),
+        (27.0, 40.0)
+    );
+    assert!(number(&at_40, "taxels_on_max") < number(&at_27, "taxels_on_min"));
+    let explicit = reorient_json(&format!(
+        "scan --frames 5 --calibration {path} --threshold 30 --json"
+    ));
+    assert_eq!(number(&explicit, "threshold"), 30.0);
+    // The default location, $XDG_CONFIG_HOME/reorient/calibration.toml.
+    std::fs::create_dir_all(dir.path().join("reorient")).unwrap();
+    std::fs::copy(&file, dir.path().join("reorient/calibration.toml")).unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_reorient"))
+        .args(["scan", "--frames", "5", "--json"])
+        .env("XDG_CONFIG_HOME", dir.path())
+        .output()
+        .unwrap();
+    assert!(output.status.success());
+    let doc: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(number(&doc, "threshold"), 40.0);
+    // Raw frames over 1 s of creep (c = 3.8, τ = 10 s: +16 % conductance): the taxels
+    // on grow without compensation and stay put with it.
+    let creep = dir.path().join("creep.toml");
+    std::fs::write(
+        &creep,
+        "[creep]\ncoefficient = 3.8\ntime_constant_s = 10.0\n",
+    )
+    .unwrap();
+    let line = "scan --frames 200 --rate 200 --mode raw --json";
+    let raw = reorient_json(line);
+    let compensated = reorient_json(&format!("{line} --calibration {}", creep.display()));
+    let growth = |d: &serde_json::Value| number(d, "taxels_on_max") - number(d, "taxels_on_min");
+    assert!(
+        growth(&compensated) < growth(&raw),
+        "{raw} vs {compensated}"
+    );
+    std::fs::write(&file, "[threshold]\nlevel = \"high\"\n").unwrap();
+    assert_refused(&format!("scan --frames 5 --calibration {path}"), "cal.toml");
+    let missing = dir.path().join("missing.toml");
+    assert_refused(
+        &format!("scan --frames 5 --calibration {}", missing.display()),
+        "missing.toml",
+    );
+}

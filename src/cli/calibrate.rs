@@ -579,13 +579,7 @@ fn finish(
     text: &str,
     set: impl FnOnce(&mut Calibration),
 ) -> anyhow::Result<()> {
-    let identity = SensorIdentity {
-        firmware: [hello.firmware_major, hello.firmware_minor],
-        boot_count: hello.boot_count,
-        rows: hello.rows,
-        cols: hello.cols,
-        pitch_um: hello.pitch_um,
-    };
+    let identity = SensorIdentity::from_hello(hello);
     let mut text = format!(
         "sensor {}: {}x{} taxels at {} µm, firmware {}.{}, boot {}\n{text}",
         common.sensor,

@@ -4,18 +4,23 @@
 
 use std::fs::File;
 use std::io::BufWriter;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow, bail};
 use clap::{Args, ValueEnum};
+use reorient::scan::frame::packed;
+use reorient::scan::lifecycle::DEFAULT_THRESHOLD;
 use reorient::scan::replay::ReplaySpeed;
 use reorient::scan::replay::fixture::FixtureWriter;
 use reorient::scan::runner::{RunEnd, RunOptions, spawn};
 use reorient::scan::select::{SelectOptions, build_scanner};
 use reorient::scan::spec::SensorSpec;
 use reorient::scan::summary::{ScanSummary, SummaryBuilder};
-use reorient::scan::{ScanEvent, ScanSettings};
-use reorient_sensor::protocol::FrameMode;
+use reorient::scan::{Frame, ScanEvent, ScanSettings};
+use reorient::tactile::calibration::file::{CreepCalibration, SensorIdentity};
+use reorient::tactile::calibration::onset::DEFAULT_TOUCHED_LEVEL;
+use reorient::tactile::calibration::{Calibration, CreepCompensator, load_calibration};
+use reorient_sensor::protocol::{FrameMode, Hello};
 
 use super::output::{emit, emit_json};
 
@@ -62,10 +67,17 @@ pub struct ScanArgs {
     /// and sim only).
     #[arg(long, value_enum, default_value_t = ModeArg::Bits)]
     pub mode: ModeArg,
-    /// Comparator threshold level, 0–255 of the ADC's scale. The default, 27, is a
-    /// half-covered taxel under the scenes' 10 psi grip (a fully covered one reads 75).
-    #[arg(long, default_value_t = 27, value_name = "LEVEL")]
-    pub threshold: u8,
+    /// Comparator threshold level, 0–255 of the ADC's scale, sent to the scanner at
+    /// start. Default: the calibration's level, else 27, a half-covered taxel under the
+    /// scenes' 10 psi grip (a fully covered one reads 75).
+    #[arg(long, value_name = "LEVEL")]
+    pub threshold: Option<u8>,
+    /// The sensor's calibration (docs/calibration.md). Default:
+    /// $XDG_CONFIG_HOME/reorient/calibration.toml (or ~/.config/…) if it exists. Its
+    /// threshold is sent to the scanner; in raw mode its creep law compensates each
+    /// frame's levels before the taxels on are counted. A malformed file is an error.
+    #[arg(long, value_name = "FILE")]
+    pub calibration: Option<PathBuf>,
     /// Seed of the simulated array's gain spread and read noise (sim, parallel:sim).
     #[arg(long, default_value_t = 0, value_name = "N")]
     pub seed: u64,
@@ -137,14 +149,39 @@ pub fn run(args: ScanArgs) -> anyhow::Result<()> {
         },
         looping: args.looping,
     };
+    let calibration = load_calibration(args.calibration.as_deref())?;
+    let threshold = args
+        .threshold
+        .or(calibration.as_ref().map(|(c, _)| c.threshold.level))
+        .unwrap_or(DEFAULT_THRESHOLD);
+    if let Some((c, path)) = &calibration {
+        eprintln!(
+            "calibration {}: threshold {} ({:?}){}",
+            path.display(),
+            c.threshold.level,
+            c.threshold.method,
+            if c.has_creep() {
+                format!(
+                    ", creep c = {} τ = {} s",
+                    c.creep.coefficient, c.creep.time_constant_s
+                )
+            } else {
+                String::new()
+            }
+        );
+    }
     let settings = ScanSettings {
         rate_hz: args.rate,
         mode: match args.mode {
             ModeArg::Bits => FrameMode::Bits,
             ModeArg::Raw => FrameMode::Raw,
         },
-        threshold: args.threshold,
+        threshold,
     };
+    let mut compensation = calibration
+        .as_ref()
+        .filter(|(c, _)| c.has_creep())
+        .map(|(c, _)| FrameCompensation::new(c, threshold));
     let scanner = build_scanner(&spec, options)?;
     let run = spawn(
         scanner,
@@ -158,7 +195,15 @@ pub fn run(args: ScanArgs) -> anyhow::Result<()> {
     let mut recorder = None;
     let mut record_error = None;
     for event in run.events.iter() {
-        builder.note(&event);
+        if let (ScanEvent::Connected { hello, .. }, Some((c, path))) = (&event, &calibration) {
+            warn_if_other_device(c, path, hello);
+        }
+        match (&event, compensation.as_mut()) {
+            (ScanEvent::Frame(frame), Some(comp)) => {
+                builder.note(&ScanEvent::Frame(comp.apply(frame)));
+            }
+            _ => builder.note(&event),
+        }
         if let Some(path) = &args.record
             && record_error.is_none()
             && let Err(e) = record(path, &event, &mut recorder)
@@ -184,6 +229,55 @@ pub fn run(args: ScanArgs) -> anyhow::Result<()> {
     match failure {
         Some(e) => Err(e.context(format!("--sensor {} stopped", args.sensor))),
         None => Ok(()),
+    }
+}
+
+/// The calibration's creep law applied to raw frames: each taxel's level divided by the
+/// law's factor for its time since load (`CreepCompensator`, appendix 2.2), thresholded
+/// at the run's level. Bit frames carry no level to correct and pass unchanged (their
+/// compensation is the raised threshold schedule, which the scanner would have to be
+/// sent frame by frame; `reorient scan` keeps one threshold).
+struct FrameCompensation {
+    compensator: Option<CreepCompensator>,
+    calibration: CreepCalibration,
+    threshold: u8,
+}
+
+impl FrameCompensation {
+    fn new(calibration: &Calibration, threshold: u8) -> Self {
+        Self {
+            compensator: None,
+            calibration: calibration.creep.clone(),
+            threshold,
+        }
+    }
+
+    fn apply(&mut self, frame: &Frame) -> Frame {
+        let Some(raw) = &frame.raw else {
+            return frame.clone();
+        };
+        let (creep, taxels) = (&self.calibration, raw.len());
+        let compensator = self.compensator.get_or_insert_with(|| {
+            CreepCompensator::from_calibration(creep, taxels, DEFAULT_TOUCHED_LEVEL)
+        });
+        let on = compensator.thresholded(frame.device_time_s, raw, self.threshold);
+        Frame {
+            bits: packed(on.into_iter()),
+            ..frame.clone()
+        }
+    }
+}
+
+/// A warning on stderr when the calibration was made on another kind of device.
+fn warn_if_other_device(calibration: &Calibration, path: &Path, hello: &Hello) {
+    let identity = SensorIdentity::from_hello(hello);
+    if !calibration.is_for(&identity) {
+        eprintln!(
+            "warning: calibration {} is for {:?}, the sensor is {:?}",
+            path.display(),
+            calibration.sensor,
+            identity
+        );
     }
 }
 

@@ -75,6 +75,17 @@ impl Default for SensorIdentity {
 }
 
 impl SensorIdentity {
+    /// The identity a device's Hello announces.
+    pub fn from_hello(hello: &reorient_sensor::protocol::Hello) -> Self {
+        Self {
+            firmware: [hello.firmware_major, hello.firmware_minor],
+            boot_count: hello.boot_count,
+            rows: hello.rows,
+            cols: hello.cols,
+            pitch_um: hello.pitch_um,
+        }
+    }
+
     /// Whether two identities name the same kind of device (firmware and geometry; the
     /// boot count changes at every power-up).
     pub fn same_device(&self, other: &SensorIdentity) -> bool {

@@ -23,6 +23,7 @@ pub mod creep_area;
 pub mod file;
 pub mod hold;
 pub mod hysteresis;
+pub mod load;
 pub mod onset;
 pub mod threshold;
 
@@ -30,4 +31,5 @@ pub use compensation::{CreepCompensator, compensated_threshold};
 pub use creep::{CreepError, CreepFit, CreepFitOptions, CreepLaw, fit_creep_law};
 pub use file::{Calibration, CalibrationFileError, rfc3339_utc};
 pub use hold::HoldRecorder;
+pub use load::{CalibrationError, default_calibration_path, load_calibration};
 pub use threshold::{Plateau, SweepPoint, ThresholdError, ThresholdMethod};
