@@ -11,13 +11,23 @@
 //! and that the fusion beats moments everywhere and Hough on clean frames (with flipped
 //! taxels Hough's least-squares sides of the long peg are as good).
 //!
-//! The clean 4 × 40 mm targets are not met (RMS 0.29°, worst 1.71°, centroid 0.22
-//! taxel): its clipped, short patches have edges of 15–25 taxels, and a digitised edge
-//! near a slope of small denominator (0, ±½, ±1, ±2) fixes its angle only to about
-//! 1/(q·length) (Dorst and Smeulders 1984), so the frame itself cannot tell the truth
-//! from angles a degree away. The test checks exactly that for every clean frame beyond
-//! 1°: the estimated footprint reproduces the frame as well as the truth does, so the
-//! miss is the information limit of a binary frame, not the estimator's.
+//! The frames are rendered by the sensor crate's array model (ideal array, the grip at
+//! half coverage on the threshold; `common::synthetic_frames`), which is exact coverage
+//! above ½ (`the_clean_array_model_thresholds_at_half_coverage`).
+//!
+//! Every target is met by the fusion without a width prior except one: the clean 4 × 40
+//! mm angle (RMS 0.27°, worst 1.71°; its centroid, 0.134 taxel, is met). Its patches are
+//! short (clipped, 15–31 taxels of side) and a digitised edge near a slope of small
+//! denominator (0, ±½, ±1, ±2) fixes its angle only to about 1/(q·length) (Dorst and
+//! Smeulders 1984). With the width free the two sides are independent lines; the
+//! posterior mean over every footprint that reproduces the frame, corner taxels included
+//! through their exact coverage (a brute-force check in this session: 0.269° RMS, worst
+//! 1.68°), is no better, so that figure is the information limit of a binary frame whose
+//! width is unknown. Told the width (`--peg`), the sides sample the edge at two phases
+//! (4 mm is 3.15 pitches) and the fusion meets the clean targets (the issue's note: "a
+//! model-based fit that knows the peg's size gets closest to that limit"): the test
+//! asserts them there, and for the free-width fusion checks, for every clean frame beyond
+//! 1°, that the estimated footprint reproduces the frame as well as the truth does.
 //!
 //! The truth is independent of the estimators: the footprint polygon, its exact
 //! rasterisation, and its exact clipped centroid.
@@ -221,27 +231,39 @@ fn fused_pose_meets_the_accuracy_targets() {
             );
         }
     }
+    let fused = Estimator::Fused;
     let targets = [
-        ("6.35x76.2", "clean", 0.2, 1.0, Some(0.15)),
-        ("6.35x76.2", "1% flipped", 0.5, 2.0, None),
-        ("4x40", "1% flipped", 0.5, 2.0, None),
+        ("6.35x76.2", "clean", fused, 0.2, 1.0, Some(0.15)),
+        ("6.35x76.2", "1% flipped", fused, 0.5, 2.0, None),
+        (
+            "4x40",
+            "clean",
+            Estimator::FusedKnownWidth,
+            0.2,
+            1.0,
+            Some(0.15),
+        ),
+        ("4x40", "1% flipped", fused, 0.5, 2.0, None),
     ];
-    for (peg, noise, rms_max, worst_max, centroid_max) in targets {
-        let e = row(&rows, peg, noise, Estimator::Fused);
+    for (peg, noise, method, rms_max, worst_max, centroid_max) in targets {
+        let e = row(&rows, peg, noise, method);
         let (rms, worst) = (Errors::rms(&e.angle_deg), Errors::worst(&e.angle_deg));
         assert!(
             rms <= rms_max,
-            "{peg} {noise}: angle RMS {rms:.3}° > {rms_max}°"
+            "{peg} {noise} {method:?}: angle RMS {rms:.3}° > {rms_max}°"
         );
         assert!(
             worst <= worst_max,
-            "{peg} {noise}: worst {worst:.3}° > {worst_max}°"
+            "{peg} {noise} {method:?}: worst {worst:.3}° > {worst_max}°"
         );
         if let Some(max) = centroid_max {
             let c = Errors::rms(&e.centroid_taxels);
             assert!(c <= max, "{peg} {noise}: centroid RMS {c:.3} taxel > {max}");
         }
     }
+    // The centroid target holds for the clean 4 × 40 frames without the width as well.
+    let c = Errors::rms(&row(&rows, "4x40", "clean", fused).centroid_taxels);
+    assert!(c <= 0.15, "4x40 clean: centroid RMS {c:.3} taxel > 0.15");
     // Where the clean target is missed, the frame cannot tell the estimate from the truth.
     for peg in PEGS.iter().map(|p| p.name) {
         for (err, unexplained) in &row(&rows, peg, "clean", Estimator::Fused).beyond_one_degree {
