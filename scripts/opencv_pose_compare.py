@@ -3,8 +3,9 @@
 
 Steps:
   1. `cargo run --release --example tactile_frames -- DIR N` writes N synthetic frames
-     per peg (6.35 x 76.2 mm and 4 x 40 mm, random poses, exact-coverage rendering
-     thresholded at half coverage, the accuracy test's renderer) as PBM files, with the
+     per peg (6.35 x 76.2 mm and 4 x 40 mm, random poses, rendered by the sensor
+     crate's array model, ideal and thresholded at half coverage: the accuracy test's
+     renderer) as PBM files, with the
      ground truth, reorient's fused pose of each frame and reorient's in-process time
      per frame (best of 5 passes) in DIR/frames.json.
   2. This script reads the same PBM files with OpenCV and runs the usual OpenCV recipe:
