@@ -1,9 +1,17 @@
-//! The simulated arm as the closed loop uses it: the cartesian velocity controller and
-//! the sim board, placed in the workspace so that its tip starts on the pushed contact.
+//! The arm as the closed loop uses it: the cartesian velocity controller and a board,
+//! placed in the workspace so that its tip starts on the pushed contact.
+//!
+//! [`ArmFrame`] is the geometry alone (placement, encoders, link): what the loop needs to
+//! turn joint readings into the tip's position, and what the real-time pipeline's physics
+//! thread needs to turn the board's true motor positions into the pusher's motion.
+//! [`ArmRig`] adds a board — the lockstep simulations' [`SimBoard`] by default, any
+//! [`Board`] (a serial link, a shared sim board) for the real-time pipeline.
 
-use crate::arm::board::drive::{DriveError, JointEncoders, drive_tip_velocity};
+use crate::arm::board::drive::{
+    DriveError, JointEncoders, drive_tip_velocity, drive_tip_velocity_at,
+};
 use crate::arm::board::sim::{SimBoard, SimBoardConfig};
-use crate::arm::board::{Axis, AxisSet, Board, BoardSetup, StopKind};
+use crate::arm::board::{Axis, AxisSet, Board, BoardError, BoardSetup, StopKind};
 use crate::arm::cartesian::{CartesianConfig, CartesianVelocityController, ToolVelocity};
 use crate::arm::kinematics::JointPositions;
 use crate::mechanics::geometry::{Vec2, rotation};
@@ -15,83 +23,45 @@ pub struct ArmPlacement {
     pub angle: f64,
 }
 
-/// The arm: board, encoders, controller and placement.
-pub struct ArmRig {
-    config: CartesianConfig,
-    board: SimBoard,
-    encoders: JointEncoders,
-    controller: CartesianVelocityController,
-    placement: ArmPlacement,
+/// The arm's geometry: the link, the encoders and where the base sits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmFrame {
+    pub config: CartesianConfig,
+    pub encoders: JointEncoders,
+    pub placement: ArmPlacement,
 }
 
-impl ArmRig {
-    /// An arm homed at mid travel with its link along `heading` (rad), its tip at `tip`.
-    pub fn new(config: CartesianConfig, tip: Vec2, heading: f64) -> Result<Self, String> {
-        let g = config.geometry;
-        let home = JointPositions {
-            d: 0.5 * (g.prismatic.min + g.prismatic.max),
-            theta: 0.0,
-        };
-        Self::placed(config, tip, heading, home)
-    }
-
-    /// An arm homed at the joints `home`, its prismatic axis (X̂₀) at `base_angle` (rad)
+impl ArmFrame {
+    /// The arm homed at the joints `home`, its prismatic axis (X̂₀) at `base_angle` (rad)
     /// in the workspace, its tip at `tip`.
     pub fn placed(
         config: CartesianConfig,
         tip: Vec2,
         base_angle: f64,
         home: JointPositions,
-    ) -> Result<Self, String> {
-        let controller = CartesianVelocityController::new(config).map_err(|e| e.to_string())?;
-        let (prismatic_acc, revolute_acc) =
-            controller.acceleration_words().map_err(|e| e.to_string())?;
-        let mut board = SimBoard::new(SimBoardConfig {
-            conversion: config.conversion,
-            ..SimBoardConfig::default()
-        })
-        .map_err(|e| e.to_string())?;
-        board
-            .configure(&BoardSetup {
-                acceleration: [revolute_acc, prismatic_acc],
-                ..BoardSetup::default()
-            })
-            .and_then(|()| board.activate())
-            .map_err(|e| e.to_string())?;
+    ) -> Self {
         let t = config.geometry.tip_position(home);
-        Ok(Self {
+        Self {
             config,
-            board,
             encoders: JointEncoders {
                 conversion: config.conversion,
                 home,
             },
-            controller,
             placement: ArmPlacement {
                 origin: tip - rotation(base_angle) * Vec2::new(t.x, t.y),
                 angle: base_angle,
             },
-        })
-    }
-
-    /// The joints as the encoders read them.
-    pub fn measured_joints(&self) -> JointPositions {
-        self.encoders.joints_from_counts(
-            self.board.real_position(Axis::Prismatic),
-            self.board.real_position(Axis::Revolute),
-        )
-    }
-
-    /// The true (unquantised) joints.
-    pub fn true_joints(&self) -> JointPositions {
-        let c = self.encoders.conversion;
-        let home = self.encoders.home;
-        JointPositions {
-            d: home.d
-                + self.board.motor_state(Axis::Prismatic).position / c.prismatic_counts_per_mm(),
-            theta: home.theta
-                + self.board.motor_state(Axis::Revolute).position / c.revolute_counts_per_rad(),
         }
+    }
+
+    /// The arm homed at mid travel with its link along `heading` (rad), its tip at `tip`.
+    pub fn homed_along(config: CartesianConfig, tip: Vec2, heading: f64) -> Self {
+        let g = config.geometry;
+        let home = JointPositions {
+            d: 0.5 * (g.prismatic.min + g.prismatic.max),
+            theta: 0.0,
+        };
+        Self::placed(config, tip, heading, home)
     }
 
     /// The tip for joints `q`, workspace frame.
@@ -105,20 +75,69 @@ impl ArmRig {
         self.placement.angle + q.theta
     }
 
-    /// Command a push along `direction` (unit, workspace frame) at `speed` for the coming
-    /// period `dt`: the tool frame is the link's, so the angle is taken from it (Fig. 3.5).
-    pub fn drive(&mut self, direction: Vec2, speed: f64, dt: f64) -> Result<(), DriveError> {
-        let q = self.measured_joints();
+    /// The joints at unquantised shaft positions (counts, indexed by [`Axis::index`]).
+    pub fn joints_of_counts(&self, counts: [f64; 2]) -> JointPositions {
+        let c = self.encoders.conversion;
+        let home = self.encoders.home;
+        JointPositions {
+            d: home.d + counts[Axis::Prismatic.index()] / c.prismatic_counts_per_mm(),
+            theta: home.theta + counts[Axis::Revolute.index()] / c.revolute_counts_per_rad(),
+        }
+    }
+
+    /// The tool-frame velocity of a push along `direction` (unit, workspace frame) at
+    /// `speed` with the arm at `q`: the tool frame is the link's (Fig. 3.5).
+    pub fn tool_velocity(&self, q: JointPositions, direction: Vec2, speed: f64) -> ToolVelocity {
         let tool_angle = direction.y.atan2(direction.x) - self.link_angle(q);
-        let tool = ToolVelocity::from_push(tool_angle, speed);
-        drive_tip_velocity(
-            &mut self.board,
-            &self.encoders,
-            &mut self.controller,
-            tool,
-            dt,
+        ToolVelocity::from_push(tool_angle, speed)
+    }
+}
+
+/// The arm: board, encoders, controller and placement.
+pub struct ArmRig<B: Board = SimBoard> {
+    pub frame: ArmFrame,
+    board: B,
+    controller: CartesianVelocityController,
+}
+
+impl ArmRig<SimBoard> {
+    /// An arm on a sim board, homed at mid travel with its link along `heading` (rad), its
+    /// tip at `tip`.
+    pub fn new(config: CartesianConfig, tip: Vec2, heading: f64) -> Result<Self, String> {
+        Self::sim(ArmFrame::homed_along(config, tip, heading))
+    }
+
+    /// An arm on a sim board, homed at the joints `home`, its prismatic axis (X̂₀) at
+    /// `base_angle` (rad) in the workspace, its tip at `tip`.
+    pub fn placed(
+        config: CartesianConfig,
+        tip: Vec2,
+        base_angle: f64,
+        home: JointPositions,
+    ) -> Result<Self, String> {
+        Self::sim(ArmFrame::placed(config, tip, base_angle, home))
+    }
+
+    fn sim(frame: ArmFrame) -> Result<Self, String> {
+        let board = SimBoard::new(SimBoardConfig {
+            conversion: frame.config.conversion,
+            ..SimBoardConfig::default()
+        })
+        .map_err(|e| e.to_string())?;
+        Self::on_board(frame, board)
+    }
+
+    /// The joints as the encoders read them.
+    pub fn measured_joints(&self) -> JointPositions {
+        self.frame.encoders.joints_from_counts(
+            self.board.real_position(Axis::Prismatic),
+            self.board.real_position(Axis::Revolute),
         )
-        .map(|_| ())
+    }
+
+    /// The true (unquantised) joints.
+    pub fn true_joints(&self) -> JointPositions {
+        self.frame.joints_of_counts(self.board.true_counts())
     }
 
     /// Run the board for `dt`; returns the true tip's displacement.
@@ -126,6 +145,69 @@ impl ArmRig {
         let before = self.tip(self.true_joints());
         self.board.advance(dt);
         self.tip(self.true_joints()) - before
+    }
+
+    /// Command a push along `direction` (unit, workspace frame) at `speed` for the coming
+    /// period `dt`.
+    pub fn drive(&mut self, direction: Vec2, speed: f64, dt: f64) -> Result<(), DriveError> {
+        let tool = self
+            .frame
+            .tool_velocity(self.measured_joints(), direction, speed);
+        drive_tip_velocity(
+            &mut self.board,
+            &self.frame.encoders,
+            &mut self.controller,
+            tool,
+            dt,
+        )
+        .map(|_| ())
+    }
+}
+
+impl<B: Board> ArmRig<B> {
+    /// An arm on `board` at `frame`: the board is configured with the controller's
+    /// acceleration words (loaded once, so later velocity changes never change them during
+    /// motion) and activated.
+    pub fn on_board(frame: ArmFrame, mut board: B) -> Result<Self, String> {
+        let controller =
+            CartesianVelocityController::new(frame.config).map_err(|e| e.to_string())?;
+        let (prismatic_acc, revolute_acc) =
+            controller.acceleration_words().map_err(|e| e.to_string())?;
+        board
+            .configure(&BoardSetup {
+                acceleration: [revolute_acc, prismatic_acc],
+                ..BoardSetup::default()
+            })
+            .and_then(|()| board.activate())
+            .map_err(|e| e.to_string())?;
+        Ok(Self {
+            frame,
+            board,
+            controller,
+        })
+    }
+
+    /// The tip for joints `q`, workspace frame.
+    pub fn tip(&self, q: JointPositions) -> Vec2 {
+        self.frame.tip(q)
+    }
+
+    /// Read the joints from the board's encoders (RDRP on both axes).
+    pub fn read_joints(&mut self) -> Result<JointPositions, BoardError> {
+        self.frame.encoders.read_joints(&mut self.board)
+    }
+
+    /// Command a push along `direction` at `speed` for the coming period `dt`, from the
+    /// joints `q` just read.
+    pub fn drive_at(
+        &mut self,
+        q: JointPositions,
+        direction: Vec2,
+        speed: f64,
+        dt: f64,
+    ) -> Result<(), DriveError> {
+        let tool = self.frame.tool_velocity(q, direction, speed);
+        drive_tip_velocity_at(&mut self.board, q, &mut self.controller, tool, dt).map(|_| ())
     }
 
     /// The board's lifecycle state.

@@ -11,6 +11,7 @@
 
 pub mod arm_rig;
 pub mod live;
+pub mod observe;
 pub mod peg_sim;
 pub mod reorient;
 pub mod stream;

@@ -17,6 +17,7 @@ use serde::Serialize;
 use std::sync::{Arc, Mutex};
 
 use super::arm_rig::ArmRig;
+use super::observe::{HeadingTracker, contact_image, peg_pose_from_tactile};
 use super::reorient::{Decision, PegObservation, ReorientConfig, Reorienter};
 use super::stream::{
     CycleRecord, FrameRecord, LoopCommand, PlanRecord, PoseRecord, StatusRecord, StoppedRecord,
@@ -25,14 +26,11 @@ use super::stream::{
 use super::supervisor::{Observations, StopReason, Supervisor, SupervisorConfig};
 use super::telemetry::TelemetryBus;
 use crate::arm::cartesian::CartesianConfig;
-use crate::control::estimate::Observation;
-use crate::mechanics::geometry::unit;
 use crate::plan::{Pose, wrap_angle};
 use crate::scan::clock::{Clock, VirtualClock};
 use crate::scan::sim::{SimConfig, SimScanner};
 use crate::scan::{ScanEvent, ScanSettings, Scanner};
-use crate::tactile::{ContactImage, PoseConfig, PoseEstimator};
-use crate::world::SlidingBody;
+use crate::tactile::{PoseConfig, PoseEstimator};
 use crate::world::peg::InGraspPeg;
 use crate::world::{SlidingWorld, WorldError};
 
@@ -141,7 +139,7 @@ pub struct PegSim {
     cycles: u64,
     saturated: u64,
     max_theta: f64,
-    last_heading: Option<(f64, f64)>,
+    heading: HeadingTracker,
 }
 
 impl PegSim {
@@ -181,7 +179,7 @@ impl PegSim {
             cycles: 0,
             saturated: 0,
             max_theta: 0.0,
-            last_heading: None,
+            heading: HeadingTracker::default(),
         })
     }
 
@@ -217,9 +215,7 @@ impl PegSim {
                 let now = self.clock.now_s();
                 self.telemetry
                     .publish(&Telemetry::Frame(FrameRecord::of_frame(&frame, now)));
-                let bits = (0..frame.taxel_count()).map(|k| frame.is_on(k)).collect();
-                let image = ContactImage::from_bits(bits).map_err(|e| e.to_string())?;
-                let result = chain.estimator.estimate(&image);
+                let result = chain.estimator.estimate(&contact_image(&frame)?);
                 self.telemetry
                     .publish(&Telemetry::Pose(PoseRecord::of_result(
                         now, frame.seq, &result,
@@ -227,38 +223,13 @@ impl PegSim {
                 let Ok(seen) = result else {
                     return Ok(None);
                 };
-                let to_centre = seen.centre_of_pressure - contact;
-                let mut axis = unit(seen.axis_angle);
-                if axis.dot(&to_centre) < 0.0 {
-                    axis = -axis;
-                }
-                let peg = self.config.peg;
-                let centre = contact - peg.contact_local().x * axis;
-                let pose = Pose {
-                    position: centre,
-                    angle: axis.y.atan2(axis.x),
-                };
-                (pose, to_centre.y.atan2(to_centre.x), seen.confidence)
+                let (pose, heading) = peg_pose_from_tactile(&self.config.peg, contact, &seen);
+                (pose, heading, seen.confidence)
             }
         };
         let now = self.now();
-        let rate = match self.last_heading {
-            Some((t, h)) if now > t => wrap_angle(heading - h) / (now - t),
-            _ => 0.0,
-        };
-        self.last_heading = Some((now, heading));
-        Ok(Some((
-            PegObservation {
-                pose,
-                estimator: Observation {
-                    contact,
-                    heading,
-                    heading_age: 0.0,
-                    heading_rate: rate,
-                },
-            },
-            confidence,
-        )))
+        let observation = self.heading.observe(pose, contact, heading, now, 0.0);
+        Ok(Some((observation, confidence)))
     }
 
     /// One control period; the reason to stop, if any.

@@ -174,7 +174,7 @@ pub fn run_table_experiment(config: &TableSimConfig) -> Result<TableRun, String>
         // The flange encoder gives the diagonal's angle from the link; the joints give
         // the link and the shaft (taken as the contact).
         let q = arm.measured_joints();
-        let link = arm.link_angle(q);
+        let link = arm.frame.link_angle(q);
         let heading = block.flange_reading(&world.pose, link) + link;
         let observation = Observation {
             contact: arm.tip(q),

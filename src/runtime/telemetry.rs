@@ -87,6 +87,14 @@ impl<T: Clone> TelemetryBus<T> {
         });
     }
 
+    /// Records every subscriber lost by falling behind, in all.
+    pub fn dropped_total(&self) -> u64 {
+        self.subscribers
+            .iter()
+            .map(|sub| sub.dropped.load(Ordering::Relaxed))
+            .sum()
+    }
+
     /// How many subscribers are listening.
     pub fn subscribers(&self) -> usize {
         self.subscribers.len()

@@ -76,22 +76,40 @@ pub fn drive_tip_velocity(
     tip: ToolVelocity,
     dt: f64,
 ) -> Result<JointCommand, DriveError> {
-    let result = encoders
-        .read_joints(board)
+    match encoders.read_joints(board) {
+        Ok(joints) => drive_tip_velocity_at(board, joints, controller, tip, dt),
+        Err(e) => {
+            stop_after_failure(board, controller);
+            Err(e.into())
+        }
+    }
+}
+
+/// [`drive_tip_velocity`] from joints the caller has just read: a loop that needs the
+/// joints for its own observation reads them once, not twice, which over a serial link
+/// saves two round trips a cycle.
+pub fn drive_tip_velocity_at(
+    board: &mut dyn Board,
+    joints: JointPositions,
+    controller: &mut CartesianVelocityController,
+    tip: ToolVelocity,
+    dt: f64,
+) -> Result<JointCommand, DriveError> {
+    let result = controller
+        .command(joints, tip, dt)
         .map_err(DriveError::from)
-        .and_then(|joints| {
-            controller
-                .command(joints, tip, dt)
-                .map_err(DriveError::from)
-        })
         .and_then(|command| {
             apply_joint_command(board, &command)?;
             Ok(command)
         });
     if result.is_err() {
-        controller.reset();
-        // Best effort: the original error is the one worth reporting.
-        let _ = board.stop(AxisSet::BOTH, StopKind::Abrupt);
+        stop_after_failure(board, controller);
     }
     result
+}
+
+fn stop_after_failure(board: &mut dyn Board, controller: &mut CartesianVelocityController) {
+    controller.reset();
+    // Best effort: the original error is the one worth reporting.
+    let _ = board.stop(AxisSet::BOTH, StopKind::Abrupt);
 }

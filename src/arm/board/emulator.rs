@@ -16,9 +16,13 @@
 //! - A request repeating the `seq` of the previous one is a host retry: its cached reply is
 //!   sent again and the request is not executed twice.
 //! - Telemetry goes out every `telemetry_period` seconds (default 20 ms).
+//! - A [`MotionTap`], when given, receives the motors' true shaft positions after every
+//!   advance of the board: how an in-process simulated world learns where the emulated arm
+//!   really is (the host sees only what the link says). It changes nothing on the wire.
 
 use std::io::{ErrorKind, Read, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 pub use reorient_sensor::emulator::StopReason;
@@ -90,9 +94,43 @@ struct BoardSide {
     last_host_seq: u16,
 }
 
+/// The emulated board's true motion at one moment.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TrueMotion {
+    /// Boots so far (1 after the first); a new value means the board rebooted and its
+    /// encoders restarted at zero where the arm stood.
+    pub boot: u32,
+    /// The board's time since this boot (s).
+    pub board_time: f64,
+    /// Both axes' true shaft positions (counts, unquantised), indexed by [`Axis::index`].
+    pub counts: [f64; 2],
+}
+
+/// Where the emulator shares its true motion (clones share it).
+#[derive(Debug, Clone, Default)]
+pub struct MotionTap(Arc<Mutex<Option<TrueMotion>>>);
+
+impl MotionTap {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The latest motion, once the board has booted.
+    pub fn read(&self) -> Option<TrueMotion> {
+        self.0.lock().ok().and_then(|m| *m)
+    }
+
+    fn publish(&self, motion: TrueMotion) {
+        if let Ok(mut m) = self.0.lock() {
+            *m = Some(motion);
+        }
+    }
+}
+
 /// The emulated board.
 pub struct BoardEmulator {
     config: BoardEmulatorConfig,
+    tap: Option<MotionTap>,
 }
 
 impl BoardEmulator {
@@ -103,7 +141,13 @@ impl BoardEmulator {
         if !(p.is_finite() && p > 0.0) {
             return Err(BoardEmulatorError::TelemetryPeriod(p));
         }
-        Ok(Self { config })
+        Ok(Self { config, tap: None })
+    }
+
+    /// Share the board's true motion on `tap` after every advance.
+    pub fn with_motion_tap(mut self, tap: MotionTap) -> Self {
+        self.tap = Some(tap);
+        self
     }
 
     /// Serve on `port` (reads with a short timeout) until `stop` is set or a hang-up fault.
@@ -156,6 +200,13 @@ impl BoardEmulator {
                 }
             }
             run_samples_due(&mut side, t);
+            if let Some(tap) = &self.tap {
+                tap.publish(TrueMotion {
+                    boot: report.boots,
+                    board_time: side.board.now(),
+                    counts: side.board.true_counts(),
+                });
+            }
             let n = match link.port.read(&mut buf) {
                 Ok(n) => n,
                 Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock) => 0,

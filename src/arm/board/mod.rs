@@ -187,3 +187,56 @@ pub trait Board {
     /// home velocity and the loaded acceleration.
     fn home(&mut self, axes: AxisSet) -> Result<(), BoardError>;
 }
+
+/// A boxed board is a board, so that the runtime can hold any backend as
+/// `Box<dyn Board + Send>` behind the same code as a concrete one.
+impl<B: Board + ?Sized> Board for Box<B> {
+    fn lifecycle(&self) -> Lifecycle {
+        (**self).lifecycle()
+    }
+    fn configure(&mut self, setup: &BoardSetup) -> Result<(), BoardError> {
+        (**self).configure(setup)
+    }
+    fn activate(&mut self) -> Result<(), BoardError> {
+        (**self).activate()
+    }
+    fn deactivate(&mut self) -> Result<(), BoardError> {
+        (**self).deactivate()
+    }
+    fn recover(&mut self) -> Result<(), BoardError> {
+        (**self).recover()
+    }
+    fn load_filter(&mut self, axis: Axis, filter: PidFilter) -> Result<(), BoardError> {
+        (**self).load_filter(axis, filter)
+    }
+    fn update_filter(&mut self, axes: AxisSet) -> Result<(), BoardError> {
+        (**self).update_filter(axes)
+    }
+    fn load_trajectory(&mut self, axis: Axis, trajectory: Trajectory) -> Result<(), BoardError> {
+        (**self).load_trajectory(axis, trajectory)
+    }
+    fn start(&mut self, axes: AxisSet) -> Result<(), BoardError> {
+        (**self).start(axes)
+    }
+    fn stop(&mut self, axes: AxisSet, kind: StopKind) -> Result<(), BoardError> {
+        (**self).stop(axes, kind)
+    }
+    fn read_real_position(&mut self, axis: Axis) -> Result<i32, BoardError> {
+        (**self).read_real_position(axis)
+    }
+    fn read_status(&mut self, axis: Axis) -> Result<Status, BoardError> {
+        (**self).read_status(axis)
+    }
+    fn reset_interrupts(&mut self, axis: Axis, mask: u8) -> Result<(), BoardError> {
+        (**self).reset_interrupts(axis, mask)
+    }
+    fn set_breakpoint(&mut self, axis: Axis, breakpoint: Breakpoint) -> Result<(), BoardError> {
+        (**self).set_breakpoint(axis, breakpoint)
+    }
+    fn define_home(&mut self, axis: Axis) -> Result<(), BoardError> {
+        (**self).define_home(axis)
+    }
+    fn home(&mut self, axes: AxisSet) -> Result<(), BoardError> {
+        (**self).home(axes)
+    }
+}

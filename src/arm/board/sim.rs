@@ -193,6 +193,11 @@ impl SimBoard {
         self.axes[axis.index()].state
     }
 
+    /// Both axes' true shaft positions (counts, unquantised), indexed by [`Axis::index`].
+    pub fn true_counts(&self) -> [f64; 2] {
+        [self.axes[0].state.position, self.axes[1].state.position]
+    }
+
     /// `axis`'s desired position (counts) and last DAC output.
     pub fn servo_state(&self, axis: Axis) -> (i64, i32) {
         let chip = &self.axes[axis.index()].chip;

@@ -1,0 +1,75 @@
+//! State estimation's front end, shared by the lockstep simulation and the real-time
+//! pipeline: from a tactile frame's [`ContactPose`] and the contact (the arm's tip from its
+//! encoders), the peg's pose and pure translation line as the sequencer's
+//! [`PegObservation`].
+//!
+//! The pose estimator gives the peg's centre of pressure and its axis up to a half turn;
+//! the contact fixes both: the axis points from the pushed end towards the centre of
+//! pressure, and the peg's centre lies half a length along it from the contact. The pure
+//! translation line runs from the contact to the centre of pressure.
+
+use super::reorient::PegObservation;
+use crate::control::estimate::Observation;
+use crate::mechanics::geometry::{Vec2, unit};
+use crate::plan::{Pose, wrap_angle};
+use crate::scan::Frame;
+use crate::tactile::{ContactImage, ContactPose};
+use crate::world::SlidingBody;
+use crate::world::peg::InGraspPeg;
+
+/// The peg's pose and the heading of its pure translation line (rad), from the tactile
+/// estimate `seen` and the `contact`.
+pub fn peg_pose_from_tactile(peg: &InGraspPeg, contact: Vec2, seen: &ContactPose) -> (Pose, f64) {
+    let to_centre = seen.centre_of_pressure - contact;
+    let mut axis = unit(seen.axis_angle);
+    if axis.dot(&to_centre) < 0.0 {
+        axis = -axis;
+    }
+    let centre = contact - peg.contact_local().x * axis;
+    let pose = Pose {
+        position: centre,
+        angle: axis.y.atan2(axis.x),
+    };
+    (pose, to_centre.y.atan2(to_centre.x))
+}
+
+/// The bit image of `frame` for the pose estimator.
+pub fn contact_image(frame: &Frame) -> Result<ContactImage, String> {
+    let bits = (0..frame.taxel_count()).map(|k| frame.is_on(k)).collect();
+    ContactImage::from_bits(bits).map_err(|e| e.to_string())
+}
+
+/// The heading's rate of change from consecutive observations, for carrying the scan delay
+/// forward (the state estimator's `heading_rate`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct HeadingTracker {
+    last: Option<(f64, f64)>,
+}
+
+impl HeadingTracker {
+    /// The observation of the peg at `pose` with its line at `heading`, seen at `now` (s)
+    /// from a frame `age` seconds old when the contact was read.
+    pub fn observe(
+        &mut self,
+        pose: Pose,
+        contact: Vec2,
+        heading: f64,
+        now: f64,
+        age: f64,
+    ) -> PegObservation {
+        let rate = match self.last {
+            Some((t, h)) if now > t => wrap_angle(heading - h) / (now - t),
+            _ => 0.0,
+        };
+        self.last = Some((now, heading));
+        PegObservation {
+            pose,
+            estimator: Observation {
+                contact,
+                heading,
+                heading_age: age,
+                heading_rate: rate,
+            },
+        }
+    }
+}
