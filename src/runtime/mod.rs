@@ -13,6 +13,7 @@ pub mod arm_rig;
 pub mod live;
 pub mod observe;
 pub mod peg_sim;
+pub mod pipeline;
 pub mod reorient;
 pub mod stream;
 pub mod supervisor;

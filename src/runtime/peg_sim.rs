@@ -21,7 +21,7 @@ use super::observe::{HeadingTracker, contact_image, peg_pose_from_tactile};
 use super::reorient::{Decision, PegObservation, ReorientConfig, Reorienter};
 use super::stream::{
     CycleRecord, FrameRecord, LoopCommand, PlanRecord, PoseRecord, StatusRecord, StoppedRecord,
-    Telemetry, TruthRecord, pose_array,
+    Telemetry, TruthRecord,
 };
 use super::supervisor::{Observations, StopReason, Supervisor, SupervisorConfig};
 use super::telemetry::TelemetryBus;
@@ -111,6 +111,129 @@ pub struct RunSummary {
     pub stop_reason: StopReason,
 }
 
+impl RunSummary {
+    /// The summary of a run that ended for `reason` with the peg at `pose`.
+    pub fn of_run(
+        reason: StopReason,
+        pose: &Pose,
+        target: &Pose,
+        duration_s: f64,
+        pushes: &PushCounts,
+    ) -> Self {
+        RunSummary {
+            reached: matches!(reason, StopReason::TargetReached { .. }),
+            final_error: FinalError {
+                x_mm: target.position.x - pose.position.x,
+                y_mm: target.position.y - pose.position.y,
+                angle_deg: wrap_angle(target.angle - pose.angle).to_degrees(),
+            },
+            duration_s,
+            max_abs_theta_deg: pushes.max_theta.to_degrees(),
+            saturated_fraction: if pushes.cycles > 0 {
+                pushes.saturated as f64 / pushes.cycles as f64
+            } else {
+                0.0
+            },
+            stop_reason: reason,
+        }
+    }
+}
+
+/// The pushes of a run, for its summary.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PushCounts {
+    pub cycles: u64,
+    pub saturated: u64,
+    /// The largest |θ| commanded (rad).
+    pub max_theta: f64,
+}
+
+impl PushCounts {
+    pub fn note(&mut self, command: &crate::control::Command) {
+        self.cycles += 1;
+        self.saturated += u64::from(command.saturated);
+        self.max_theta = self.max_theta.max(command.theta.abs());
+    }
+}
+
+/// Publishes each new plan of the sequencer once.
+#[derive(Debug, Clone, Default)]
+pub struct PlanPublisher {
+    published: Option<crate::plan::Plan>,
+}
+
+impl PlanPublisher {
+    pub fn publish_if_new(
+        &mut self,
+        reorienter: &Reorienter,
+        t: f64,
+        telemetry: &mut TelemetryBus<Telemetry>,
+    ) {
+        let Some((plan, _)) = reorienter.current_plan() else {
+            return;
+        };
+        if self.published.as_ref() != Some(plan) {
+            self.published = Some(plan.clone());
+            telemetry.publish(&Telemetry::Plan(PlanRecord::of_plan(t, plan)));
+        }
+    }
+}
+
+/// What an operator's command leaves the loop to do with its backends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CommandEffect {
+    Nothing,
+    /// Stop the arm (a pause or a stop).
+    StopAxes,
+    /// Send this comparator threshold to the scanner.
+    Threshold(u8),
+}
+
+/// Apply `command` to the sequencer, the supervisor and the pause flag: the part of an
+/// operator's command that is the same in every loop. Errors (a gain that is not finite,
+/// a target that is not finite) change nothing.
+pub fn obey_operator(
+    command: LoopCommand,
+    reorienter: &mut Reorienter,
+    supervisor: &mut Supervisor,
+    paused: &mut bool,
+) -> Result<CommandEffect, String> {
+    Ok(match command {
+        LoopCommand::Pause => {
+            *paused = true;
+            CommandEffect::StopAxes
+        }
+        LoopCommand::Resume => {
+            *paused = false;
+            CommandEffect::Nothing
+        }
+        LoopCommand::SetTarget(target) => {
+            if !(target.position.iter().all(|v| v.is_finite()) && target.angle.is_finite()) {
+                return Err("the target must be finite".into());
+            }
+            reorienter.set_target(target);
+            CommandEffect::Nothing
+        }
+        LoopCommand::SetStrategy(strategy) => {
+            reorienter.set_strategy(strategy);
+            CommandEffect::Nothing
+        }
+        LoopCommand::SetGains(gains) => {
+            reorienter.set_gains(gains)?;
+            CommandEffect::Nothing
+        }
+        LoopCommand::SetThreshold(level) => CommandEffect::Threshold(level),
+        LoopCommand::EmergencyStop => {
+            supervisor.stop(StopReason::EmergencyStop);
+            CommandEffect::StopAxes
+        }
+        LoopCommand::Quit => {
+            supervisor.stop(StopReason::OperatorQuit);
+            CommandEffect::StopAxes
+        }
+    })
+}
+
 /// Target minus final pose.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FinalError {
@@ -131,14 +254,11 @@ pub struct PegSim {
     pub telemetry: TelemetryBus<Telemetry>,
     /// The arm is held; the loop keeps observing.
     paused: bool,
-    /// The plan last published, to publish each new one once.
-    published_plan: Option<crate::plan::Plan>,
+    plans: PlanPublisher,
     last_status_at: Option<f64>,
     stop_published: bool,
     run_started_at: f64,
-    cycles: u64,
-    saturated: u64,
-    max_theta: f64,
+    pushes: PushCounts,
     heading: HeadingTracker,
 }
 
@@ -172,13 +292,11 @@ impl PegSim {
             tactile,
             telemetry: TelemetryBus::new(),
             paused: false,
-            published_plan: None,
+            plans: PlanPublisher::default(),
             last_status_at: None,
             stop_published: false,
             run_started_at: 0.0,
-            cycles: 0,
-            saturated: 0,
-            max_theta: 0.0,
+            pushes: PushCounts::default(),
             heading: HeadingTracker::default(),
         })
     }
@@ -283,7 +401,7 @@ impl PegSim {
         seen.target_error = Some((dp, da.to_degrees()));
         let decision = self.reorienter.update(&observation, dt);
         self.publish_plan_if_new();
-        match decision {
+        match decision.clone() {
             Decision::Finished { .. } => return self.supervise(&seen),
             Decision::NoPlan(message) => {
                 self.stop_axes();
@@ -292,42 +410,25 @@ impl PegSim {
             Decision::Push {
                 direction,
                 speed,
-                state,
                 command,
-                h,
-                segment,
-                segments,
+                ..
             } => {
-                self.cycles += 1;
-                self.saturated += u64::from(command.saturated);
-                self.max_theta = self.max_theta.max(command.theta.abs());
+                self.pushes.note(&command);
                 if let Err(e) = self.arm.drive(direction, speed, dt) {
                     seen.board_error = Some(e.to_string());
                     return self.supervise(&seen);
                 }
-                let tip = observation.estimator.contact;
-                let gains = self
-                    .reorienter
-                    .gains()
-                    .map_or([f64::NAN; 3], |g| [g.k_phi, g.k_d, g.k_i.unwrap_or(0.0)]);
-                self.telemetry.publish(&Telemetry::Cycle(CycleRecord {
-                    t: self.now(),
-                    pose: pose_array(&observation.pose),
-                    tip: [tip.x, tip.y],
-                    phi: state.phi,
-                    d: state.d,
-                    h,
-                    theta: command.theta,
-                    saturated: command.saturated,
-                    segment,
-                    segments,
-                    progress: state.progress,
-                    v0: speed,
-                    gains,
-                    direction: [direction.x, direction.y],
+                let record = CycleRecord::of_push(
+                    self.now(),
+                    &observation,
+                    &decision,
+                    self.reorienter.gains(),
                     confidence,
-                    latency_s: None,
-                }));
+                    None,
+                );
+                if let Some(record) = record {
+                    self.telemetry.publish(&Telemetry::Cycle(record));
+                }
             }
         }
         if let Err(e) = self.physics(dt, false) {
@@ -346,14 +447,8 @@ impl PegSim {
     }
 
     fn publish_plan_if_new(&mut self) {
-        let Some((plan, _)) = self.reorienter.current_plan() else {
-            return;
-        };
-        if self.published_plan.as_ref() != Some(plan) {
-            let record = PlanRecord::of_plan(self.clock.now_s(), plan);
-            self.published_plan = Some(plan.clone());
-            self.telemetry.publish(&Telemetry::Plan(record));
-        }
+        self.plans
+            .publish_if_new(&self.reorienter, self.clock.now_s(), &mut self.telemetry);
     }
 
     /// The world's truth every cycle; the loop's health every 100 ms.
@@ -361,18 +456,13 @@ impl PegSim {
         let now = self.now();
         let pose = self.world.pose;
         let tip = self.arm.tip(self.arm.true_joints());
-        self.telemetry.publish(&Telemetry::Truth(TruthRecord {
-            t: now,
-            pose: pose_array(&pose),
-            tip: [tip.x, tip.y],
-            outline: self
-                .config
-                .peg
-                .outline(&pose)
-                .iter()
-                .map(|p| [p.x, p.y])
-                .collect(),
-        }));
+        self.telemetry
+            .publish(&Telemetry::Truth(TruthRecord::of_peg(
+                now,
+                &self.config.peg,
+                &pose,
+                tip,
+            )));
         if self
             .last_status_at
             .is_some_and(|t| now - t < STATUS_PERIOD_S)
@@ -385,7 +475,7 @@ impl PegSim {
                 format!("sim: {:?}", chain.scanner.state()).to_lowercase(),
                 chain.scanner.stats().frames,
             ),
-            None => ("ideal (no scanner)".to_owned(), self.cycles),
+            None => ("ideal (no scanner)".to_owned(), self.pushes.cycles),
         };
         let status = StatusRecord {
             t: now,
@@ -406,35 +496,22 @@ impl PegSim {
     /// Obey the operator. Errors (a gain that is not finite, a threshold the scanner
     /// refuses) change nothing.
     pub fn command(&mut self, command: LoopCommand) -> Result<(), String> {
-        match command {
-            LoopCommand::Pause => {
-                self.paused = true;
-                self.stop_axes();
-            }
-            LoopCommand::Resume => self.paused = false,
-            LoopCommand::SetTarget(target) => {
-                if !(target.position.iter().all(|v| v.is_finite()) && target.angle.is_finite()) {
-                    return Err("the target must be finite".into());
-                }
-                self.reorienter.set_target(target);
-            }
-            LoopCommand::SetStrategy(strategy) => self.reorienter.set_strategy(strategy),
-            LoopCommand::SetGains(gains) => self.reorienter.set_gains(gains)?,
-            LoopCommand::SetThreshold(level) => match self.tactile.as_mut() {
+        let effect = obey_operator(
+            command,
+            &mut self.reorienter,
+            &mut self.supervisor,
+            &mut self.paused,
+        )?;
+        match effect {
+            CommandEffect::Nothing => {}
+            CommandEffect::StopAxes => self.stop_axes(),
+            CommandEffect::Threshold(level) => match self.tactile.as_mut() {
                 Some(chain) => chain
                     .scanner
                     .set_threshold(level)
                     .map_err(|e| e.to_string())?,
                 None => return Err("ideal sensing has no threshold".into()),
             },
-            LoopCommand::EmergencyStop => {
-                self.stop_axes();
-                self.supervisor.stop(StopReason::EmergencyStop);
-            }
-            LoopCommand::Quit => {
-                self.stop_axes();
-                self.supervisor.stop(StopReason::OperatorQuit);
-            }
         }
         Ok(())
     }
@@ -500,39 +577,25 @@ impl PegSim {
         self.supervisor.rearm(self.now());
         self.stop_published = false;
         self.paused = false;
-        self.cycles = 0;
-        self.saturated = 0;
-        self.max_theta = 0.0;
+        self.pushes = PushCounts::default();
         self.run_started_at = self.now();
     }
 
     /// The run so far: how it ended (or `Timeout` at the current time if it has not).
     pub fn summary(&self) -> RunSummary {
+        let duration = self.now() - self.run_started_at;
         let reason = self
             .supervisor
             .stopped()
             .cloned()
-            .unwrap_or(StopReason::Timeout {
-                after_s: self.now() - self.run_started_at,
-            });
-        let p = self.world.pose;
-        let target = self.reorienter.target();
-        RunSummary {
-            reached: matches!(reason, StopReason::TargetReached { .. }),
-            final_error: FinalError {
-                x_mm: target.position.x - p.position.x,
-                y_mm: target.position.y - p.position.y,
-                angle_deg: wrap_angle(target.angle - p.angle).to_degrees(),
-            },
-            duration_s: self.now() - self.run_started_at,
-            max_abs_theta_deg: self.max_theta.to_degrees(),
-            saturated_fraction: if self.cycles > 0 {
-                self.saturated as f64 / self.cycles as f64
-            } else {
-                0.0
-            },
-            stop_reason: reason,
-        }
+            .unwrap_or(StopReason::Timeout { after_s: duration });
+        RunSummary::of_run(
+            reason,
+            &self.world.pose,
+            &self.reorienter.target(),
+            duration,
+            &self.pushes,
+        )
     }
 }
 

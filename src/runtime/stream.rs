@@ -9,11 +9,14 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::reorient::{Decision, PegObservation};
 use super::supervisor::StopReason;
 use crate::control::Gains;
+use crate::mechanics::geometry::Vec2;
 use crate::plan::{Plan, Pose, Segment, Strategy};
 use crate::scan::Frame;
 use crate::tactile::{ContactPose, NoPose};
+use crate::world::peg::InGraspPeg;
 
 /// One record of the telemetry stream.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -206,6 +209,51 @@ pub struct CycleRecord {
     pub latency_s: Option<f64>,
 }
 
+impl CycleRecord {
+    /// The record of the cycle at `t` that decided `decision` from `seen` with `gains`;
+    /// `None` when the decision was no push.
+    pub fn of_push(
+        t: f64,
+        seen: &PegObservation,
+        decision: &Decision,
+        gains: Option<Gains>,
+        confidence: f64,
+        latency_s: Option<f64>,
+    ) -> Option<Self> {
+        let Decision::Push {
+            direction,
+            speed,
+            state,
+            command,
+            h,
+            segment,
+            segments,
+        } = decision
+        else {
+            return None;
+        };
+        let tip = seen.estimator.contact;
+        Some(Self {
+            t,
+            pose: pose_array(&seen.pose),
+            tip: [tip.x, tip.y],
+            phi: state.phi,
+            d: state.d,
+            h: *h,
+            theta: command.theta,
+            saturated: command.saturated,
+            segment: *segment,
+            segments: *segments,
+            progress: state.progress,
+            v0: *speed,
+            gains: gains.map_or([f64::NAN; 3], |g| [g.k_phi, g.k_d, g.k_i.unwrap_or(0.0)]),
+            direction: [direction.x, direction.y],
+            confidence,
+            latency_s,
+        })
+    }
+}
+
 /// One step of a plan, for drawing.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StepRecord {
@@ -283,6 +331,18 @@ pub struct TruthRecord {
     pub tip: [f64; 2],
     /// The peg's outline (its corners, counter-clockwise, pad frame).
     pub outline: Vec<[f64; 2]>,
+}
+
+impl TruthRecord {
+    /// The truth at `t`: `peg` at `pose`, the pusher's tip at `tip`.
+    pub fn of_peg(t: f64, peg: &InGraspPeg, pose: &Pose, tip: Vec2) -> Self {
+        Self {
+            t,
+            pose: pose_array(pose),
+            tip: [tip.x, tip.y],
+            outline: peg.outline(pose).iter().map(|p| [p.x, p.y]).collect(),
+        }
+    }
 }
 
 /// The loop's health, published about every 100 ms.
