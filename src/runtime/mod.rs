@@ -11,7 +11,9 @@
 
 pub mod arm_rig;
 pub mod live;
+pub mod observe;
 pub mod peg_sim;
+pub mod pipeline;
 pub mod reorient;
 pub mod settings;
 pub mod stream;

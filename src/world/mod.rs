@@ -18,6 +18,7 @@
 //! the tactile array model.
 
 pub mod block;
+pub mod net_push;
 pub mod peg;
 pub mod pressure;
 
