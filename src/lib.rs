@@ -26,6 +26,9 @@
 //! - [`plan`]: the reorientation strategies of chapter 5 — one-step feasibility, arc
 //!   bisection, tangent arcs (eqs. 5.1–5.8, every branch), the peg 3-step, multi-step via
 //!   waypoints — with a band on usable pushing angles and the workspace checked per step.
+//! - [`recording`]: telemetry sessions in MCAP (docs/recording.md): JSON-schema channels
+//!   (Foxglove's for the tactile images and the pose overlay), a recorder thread, a reader
+//!   that recovers what a crash left, and the pipeline re-run on recorded frames.
 //! - [`runtime`]: the closed loop's clocks (real and virtual lockstep), the telemetry
 //!   stream that observers read without ever blocking the loop, and the safety supervisor
 //!   with its stated stop reasons.
@@ -51,6 +54,7 @@ pub mod control;
 pub mod mechanics;
 pub mod plan;
 pub mod plant;
+pub mod recording;
 pub mod runtime;
 pub mod scan;
 pub mod tactile;

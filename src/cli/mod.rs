@@ -19,6 +19,7 @@ pub mod plot;
 pub mod poles;
 pub mod pose;
 mod pose_overlay;
+pub mod replay;
 pub mod scan;
 mod shape;
 pub mod simulate;
@@ -55,6 +56,7 @@ pub enum Command {
     Pose(pose::PoseArgs),
     Scan(scan::ScanArgs),
     Run(scan::RunArgs),
+    Replay(replay::ReplayArgs),
     Calibrate(calibrate::CalibrateArgs),
 }
 
@@ -72,6 +74,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Pose(args) => pose::run(&args),
         Command::Scan(args) => scan::run(args),
         Command::Run(args) => scan::run_headless(args),
+        Command::Replay(args) => replay::run(&args),
         Command::Calibrate(args) => calibrate::run(args),
     }
 }

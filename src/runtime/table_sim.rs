@@ -8,6 +8,10 @@
 use serde::Serialize;
 
 use super::arm_rig::ArmRig;
+use super::stream::{
+    CycleRecord, PlanRecord, StepRecord, StoppedRecord, Telemetry, TruthRecord, pose_of_array,
+};
+use super::supervisor::StopReason;
 use crate::arm::cartesian::CartesianConfig;
 use crate::control::estimate::{Observation, PathReference, path_state};
 use crate::control::{Gains, PushLaw};
@@ -88,6 +92,14 @@ pub struct TableSample {
     /// The block's corner (true contact), workspace frame.
     pub contact: [f64; 2],
     pub pose: [f64; 3],
+    /// The contact as the loop measured it (the arm's tip from its joint encoders).
+    pub tip: [f64; 2],
+    /// The heading of the pure translation line as the loop measured it (flange encoder
+    /// plus link angle), rad.
+    pub heading: f64,
+    /// The integral state h (mm·s) and the fraction of the path covered.
+    pub h: f64,
+    pub progress: f64,
 }
 
 /// The outcome of an experiment.
@@ -120,6 +132,114 @@ impl TableRun {
             .filter(|s| s.theta.abs() >= limit - 1e-12)
             .count();
         n as f64 / self.samples.len() as f64
+    }
+}
+
+impl TableRun {
+    /// The run as the telemetry stream of a loop would carry it: the desired path as a
+    /// one-step plan at t = 0 (its start and end are points of the contact's path, angle
+    /// the path's tangent), one cycle record per sample (its `pose` is the measured contact
+    /// and pure-translation-line heading: the table loop sees no more of the block), the
+    /// block's truth at every sample, and the stop at the end.
+    pub fn telemetry(&self, config: &TableSimConfig) -> Vec<Telemetry> {
+        let gains = [
+            config.gains.k_phi,
+            config.gains.k_d,
+            config.gains.k_i.unwrap_or(0.0),
+        ];
+        let mut out = vec![Telemetry::Plan(table_plan(config))];
+        for s in &self.samples {
+            let direction = unit(s.heading + s.theta);
+            out.push(Telemetry::Cycle(CycleRecord {
+                t: s.t,
+                pose: [s.tip[0], s.tip[1], s.heading],
+                tip: s.tip,
+                phi: s.phi,
+                d: s.d,
+                h: s.h,
+                theta: s.theta,
+                saturated: s.theta.abs() >= config.saturation - 1e-12,
+                segment: 0,
+                segments: 1,
+                progress: s.progress,
+                v0: config.v0,
+                gains,
+                direction: [direction.x, direction.y],
+                confidence: 1.0,
+                latency_s: None,
+            }));
+            out.push(Telemetry::Truth(TruthRecord {
+                t: s.t,
+                pose: s.pose,
+                tip: s.contact,
+                outline: config
+                    .block
+                    .outline(&pose_of_array(s.pose))
+                    .iter()
+                    .map(|p| [p.x, p.y])
+                    .collect(),
+            }));
+        }
+        let end = self.samples.last().map_or(0.0, |s| s.t + config.control_dt);
+        let reason = match &self.stopped {
+            Some(message) => StopReason::WorkspaceLimit {
+                message: message.clone(),
+            },
+            None => StopReason::Timeout {
+                after_s: config.duration,
+            },
+        };
+        out.push(Telemetry::Stopped(StoppedRecord { t: end, reason }));
+        out
+    }
+}
+
+/// The point (x, y, tangent angle) a fraction of the way along a path.
+type PathPoint = dyn Fn(f64) -> [f64; 3];
+
+/// The desired path of a table experiment as a plan of one step.
+fn table_plan(config: &TableSimConfig) -> PlanRecord {
+    let length = config.v0 * config.duration;
+    const SAMPLES: usize = 32;
+    let (kind, centre, sweep, point): (&str, _, f64, Box<PathPoint>) = match config.path {
+        TablePath::Line => (
+            "translation",
+            None,
+            0.0,
+            Box::new(move |f| [f * length, 0.0, 0.0]),
+        ),
+        TablePath::Arc { rho } => {
+            let sweep = -length / rho;
+            (
+                "arc",
+                Some([0.0, -rho]),
+                sweep,
+                Box::new(move |f: f64| {
+                    let a = std::f64::consts::FRAC_PI_2 + f * sweep;
+                    [rho * a.cos(), -rho + rho * a.sin(), f * sweep]
+                }),
+            )
+        }
+    };
+    PlanRecord {
+        t: 0.0,
+        strategy: "table".into(),
+        branch: kind.into(),
+        target: point(1.0),
+        steps: vec![StepRecord {
+            kind: kind.into(),
+            start: point(0.0),
+            end: point(1.0),
+            centre,
+            sweep_rad: sweep,
+            pushing_angle_rad: 0.0,
+            path: (0..=SAMPLES)
+                .map(|k| {
+                    let p = point(k as f64 / SAMPLES as f64);
+                    [p[0], p[1]]
+                })
+                .collect(),
+        }],
     }
 }
 
@@ -201,6 +321,10 @@ pub fn run_table_experiment(config: &TableSimConfig) -> Result<TableRun, String>
             theta: command.theta,
             contact: [c.x, c.y],
             pose: [p.position.x, p.position.y, p.angle],
+            tip: [observation.contact.x, observation.contact.y],
+            heading,
+            h,
+            progress: state.progress,
         });
         let direction = unit(heading + state.world_pushing_angle(command.theta));
         if let Err(e) = arm.drive(direction, config.v0, dt) {

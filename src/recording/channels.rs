@@ -1,0 +1,564 @@
+//! The channels of a recording: their topics, schema names and JSON schemas
+//! (docs/recording.md is the reference and must agree with this file).
+//!
+//! The tactile images use Foxglove's schemas (`foxglove.RawImage`,
+//! `foxglove.ImageAnnotations`) with the fields and types Foxglove publishes, so the
+//! images and the pose overlay open in Foxglove as they are. Everything else is a
+//! `reorient.*` schema written from the serde types of [`crate::runtime::stream`]; those
+//! schemas forbid unknown fields, so a field added to a record without its schema fails
+//! the schema tests instead of going unrecorded.
+
+use serde_json::{Value, json};
+
+/// Schema encoding of every channel (MCAP well-known encoding).
+pub const SCHEMA_ENCODING: &str = "jsonschema";
+/// Message encoding of every channel.
+pub const MESSAGE_ENCODING: &str = "json";
+
+/// One channel of a recording.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Channel {
+    /// A frame's stamp, threshold and size; its pixels are on the two image channels.
+    Frame,
+    Bits,
+    Raw,
+    Pose,
+    /// Drawn from the pose record; replay does not read it back.
+    PoseOverlay,
+    Cycle,
+    Plan,
+    Truth,
+    Status,
+    Stopped,
+}
+
+impl Channel {
+    pub const ALL: [Channel; 10] = [
+        Channel::Frame,
+        Channel::Bits,
+        Channel::Raw,
+        Channel::Pose,
+        Channel::PoseOverlay,
+        Channel::Cycle,
+        Channel::Plan,
+        Channel::Truth,
+        Channel::Status,
+        Channel::Stopped,
+    ];
+
+    pub fn topic(self) -> &'static str {
+        match self {
+            Channel::Frame => "/tactile/frame",
+            Channel::Bits => "/tactile/bits",
+            Channel::Raw => "/tactile/raw",
+            Channel::Pose => "/tactile/pose",
+            Channel::PoseOverlay => "/tactile/pose_overlay",
+            Channel::Cycle => "/control/cycle",
+            Channel::Plan => "/plan",
+            Channel::Truth => "/world/truth",
+            Channel::Status => "/status",
+            Channel::Stopped => "/supervisor/stopped",
+        }
+    }
+
+    pub fn schema_name(self) -> &'static str {
+        match self {
+            Channel::Frame => "reorient.Frame",
+            Channel::Bits | Channel::Raw => "foxglove.RawImage",
+            Channel::Pose => "reorient.Pose",
+            Channel::PoseOverlay => "foxglove.ImageAnnotations",
+            Channel::Cycle => "reorient.Cycle",
+            Channel::Plan => "reorient.Plan",
+            Channel::Truth => "reorient.Truth",
+            Channel::Status => "reorient.Status",
+            Channel::Stopped => "reorient.Stopped",
+        }
+    }
+
+    /// The channel recorded on `topic` with schema `schema`, if it is one of ours.
+    pub fn of(topic: &str, schema: &str) -> Option<Channel> {
+        Channel::ALL
+            .into_iter()
+            .find(|c| c.topic() == topic && c.schema_name() == schema)
+    }
+
+    /// The channel's JSON schema.
+    pub fn schema(self) -> Value {
+        let mut schema = match self {
+            Channel::Frame => frame_schema(),
+            Channel::Bits | Channel::Raw => raw_image_schema(),
+            Channel::Pose => pose_schema(),
+            Channel::PoseOverlay => image_annotations_schema(),
+            Channel::Cycle => cycle_schema(),
+            Channel::Plan => plan_schema(),
+            Channel::Truth => truth_schema(),
+            Channel::Status => status_schema(),
+            Channel::Stopped => stopped_schema(),
+        };
+        if let Some(map) = schema.as_object_mut() {
+            map.insert("title".into(), self.schema_name().into());
+        }
+        schema
+    }
+}
+
+fn number() -> Value {
+    json!({"type": "number"})
+}
+
+fn integer() -> Value {
+    json!({"type": "integer", "minimum": 0})
+}
+
+fn string() -> Value {
+    json!({"type": "string"})
+}
+
+fn boolean() -> Value {
+    json!({"type": "boolean"})
+}
+
+fn nullable(schema: Value) -> Value {
+    json!({"anyOf": [schema, {"type": "null"}]})
+}
+
+fn array(items: Value) -> Value {
+    json!({"type": "array", "items": items})
+}
+
+/// A fixed-length array of numbers (a point, a pose).
+fn numbers(n: usize) -> Value {
+    json!({"type": "array", "items": number(), "minItems": n, "maxItems": n})
+}
+
+/// An object with exactly these properties, all required (serde writes every field).
+fn strict(description: &str, properties: &[(&str, Value)]) -> Value {
+    let required: Vec<&str> = properties.iter().map(|(k, _)| *k).collect();
+    let props: serde_json::Map<String, Value> = properties
+        .iter()
+        .map(|(k, v)| ((*k).to_owned(), v.clone()))
+        .collect();
+    json!({
+        "type": "object",
+        "description": description,
+        "properties": props,
+        "required": required,
+        "additionalProperties": false,
+    })
+}
+
+fn time_field(description: &str) -> (&'static str, Value) {
+    ("t", json!({"type": "number", "description": description}))
+}
+
+fn frame_schema() -> Value {
+    strict(
+        "A tactile frame as the loop received it; its pixels are the messages of the same \
+         log time and sequence on /tactile/bits and (when has_raw) /tactile/raw",
+        &[
+            time_field("s on the loop's clock"),
+            ("seq", integer()),
+            ("rows", integer()),
+            ("cols", integer()),
+            ("threshold", integer()),
+            ("has_raw", boolean()),
+        ],
+    )
+}
+
+fn foxglove_time() -> Value {
+    json!({
+        "type": "object",
+        "title": "time",
+        "properties": {
+            "sec": {"type": "integer", "minimum": 0},
+            "nsec": {"type": "integer", "minimum": 0, "maximum": 999_999_999}
+        }
+    })
+}
+
+/// Foxglove's `foxglove.RawImage`, field for field.
+fn raw_image_schema() -> Value {
+    json!({
+        "description": "A raw image",
+        "type": "object",
+        "properties": {
+            "timestamp": foxglove_time(),
+            "frame_id": {"type": "string"},
+            "width": {"type": "integer", "minimum": 0},
+            "height": {"type": "integer", "minimum": 0},
+            "encoding": {"type": "string"},
+            "step": {"type": "integer", "minimum": 0},
+            "data": {"type": "string", "contentEncoding": "base64"}
+        }
+    })
+}
+
+fn foxglove_point() -> Value {
+    json!({
+        "title": "foxglove.Point2",
+        "type": "object",
+        "properties": {"x": {"type": "number"}, "y": {"type": "number"}},
+        "required": ["x", "y"]
+    })
+}
+
+fn foxglove_color() -> Value {
+    json!({
+        "title": "foxglove.Color",
+        "type": "object",
+        "properties": {
+            "r": {"type": "number"}, "g": {"type": "number"},
+            "b": {"type": "number"}, "a": {"type": "number"}
+        },
+        "required": ["r", "g", "b", "a"]
+    })
+}
+
+fn foxglove_key_values() -> Value {
+    array(json!({
+        "title": "foxglove.KeyValuePair",
+        "type": "object",
+        "properties": {"key": {"type": "string"}, "value": {"type": "string"}},
+        "required": ["key", "value"]
+    }))
+}
+
+/// Foxglove's `foxglove.ImageAnnotations`, field for field.
+fn image_annotations_schema() -> Value {
+    let circle = json!({
+        "title": "foxglove.CircleAnnotation",
+        "type": "object",
+        "properties": {
+            "timestamp": foxglove_time(),
+            "position": foxglove_point(),
+            "diameter": number(),
+            "thickness": number(),
+            "fill_color": foxglove_color(),
+            "outline_color": foxglove_color(),
+            "metadata": foxglove_key_values()
+        },
+        "required": ["timestamp", "position", "diameter", "thickness", "fill_color",
+                     "outline_color", "metadata"]
+    });
+    let kinds: Vec<Value> = ["UNKNOWN", "POINTS", "LINE_LOOP", "LINE_STRIP", "LINE_LIST"]
+        .iter()
+        .enumerate()
+        .map(|(k, name)| json!({"title": name, "const": k}))
+        .collect();
+    let points = json!({
+        "title": "foxglove.PointsAnnotation",
+        "type": "object",
+        "properties": {
+            "timestamp": foxglove_time(),
+            "type": {"title": "foxglove.PointsAnnotationType", "oneOf": kinds},
+            "points": array(foxglove_point()),
+            "outline_color": foxglove_color(),
+            "outline_colors": array(foxglove_color()),
+            "fill_color": foxglove_color(),
+            "thickness": number(),
+            "metadata": foxglove_key_values()
+        },
+        "required": ["timestamp", "type", "points", "outline_color", "outline_colors",
+                     "fill_color", "thickness", "metadata"]
+    });
+    let text = json!({
+        "title": "foxglove.TextAnnotation",
+        "type": "object",
+        "properties": {
+            "timestamp": foxglove_time(),
+            "position": foxglove_point(),
+            "text": string(),
+            "font_size": number(),
+            "text_color": foxglove_color(),
+            "background_color": foxglove_color(),
+            "metadata": foxglove_key_values()
+        },
+        "required": ["timestamp", "position", "text", "font_size", "text_color",
+                     "background_color", "metadata"]
+    });
+    json!({
+        "description": "Array of annotations for a 2D image",
+        "type": "object",
+        "properties": {
+            "circles": array(circle),
+            "points": array(points),
+            "texts": array(text)
+        },
+        "required": ["circles", "points", "texts"]
+    })
+}
+
+fn pose_schema() -> Value {
+    let line = strict(
+        "A line x cos θ + y sin θ = ρ in the pad frame",
+        &[("rho_mm", number()), ("theta_rad", number())],
+    );
+    let summary = strict(
+        "The pose estimate (runtime::stream::PoseSummary)",
+        &[
+            ("centre_mm", numbers(2)),
+            ("angle_rad", number()),
+            ("moments_angle_rad", number()),
+            ("hough_angle_rad", nullable(number())),
+            ("width_mm", nullable(number())),
+            ("source", string()),
+            ("confidence", number()),
+            ("clipped", boolean()),
+            ("area_mm2", number()),
+            ("lines", array(line)),
+        ],
+    );
+    strict(
+        "The pose stage's result for one frame (runtime::stream::PoseRecord)",
+        &[
+            time_field("s on the loop's clock"),
+            ("seq", integer()),
+            ("pose", nullable(summary)),
+            ("no_pose", nullable(string())),
+        ],
+    )
+}
+
+fn cycle_schema() -> Value {
+    strict(
+        "One control cycle: states and command (runtime::stream::CycleRecord)",
+        &[
+            time_field("s on the loop's clock"),
+            ("pose", numbers(3)),
+            ("tip", numbers(2)),
+            ("phi", number()),
+            ("d", number()),
+            ("h", number()),
+            ("theta", number()),
+            ("saturated", boolean()),
+            ("segment", integer()),
+            ("segments", integer()),
+            ("progress", number()),
+            ("v0", number()),
+            ("gains", numbers(3)),
+            ("direction", numbers(2)),
+            ("confidence", number()),
+            ("latency_s", nullable(number())),
+        ],
+    )
+}
+
+fn plan_schema() -> Value {
+    let step = strict(
+        "One step of a plan (runtime::stream::StepRecord)",
+        &[
+            (
+                "kind",
+                json!({"type": "string", "enum": ["arc", "translation"]}),
+            ),
+            ("start", numbers(3)),
+            ("end", numbers(3)),
+            ("centre", nullable(numbers(2))),
+            ("sweep_rad", number()),
+            ("pushing_angle_rad", number()),
+            ("path", array(numbers(2))),
+        ],
+    );
+    strict(
+        "A new plan (runtime::stream::PlanRecord)",
+        &[
+            time_field("s on the loop's clock"),
+            ("strategy", string()),
+            ("branch", string()),
+            ("target", numbers(3)),
+            ("steps", array(step)),
+        ],
+    )
+}
+
+fn truth_schema() -> Value {
+    strict(
+        "The simulated world's truth (runtime::stream::TruthRecord)",
+        &[
+            time_field("s on the loop's clock"),
+            ("pose", numbers(3)),
+            ("tip", numbers(2)),
+            ("outline", array(numbers(2))),
+        ],
+    )
+}
+
+fn status_schema() -> Value {
+    strict(
+        "The loop's health (runtime::stream::StatusRecord)",
+        &[
+            time_field("s on the loop's clock"),
+            ("scanner", string()),
+            ("board", string()),
+            ("frames", integer()),
+            ("scan_rate_hz", number()),
+            ("latency_median_s", nullable(number())),
+            ("latency_p99_s", nullable(number())),
+            ("dropped_frames", integer()),
+            ("lost_frames", integer()),
+            ("paused", boolean()),
+            ("telemetry_dropped", integer()),
+        ],
+    )
+}
+
+fn stopped_schema() -> Value {
+    // The reason is runtime::supervisor::StopReason, tagged by `reason`; its other fields
+    // depend on the reason, so they are left open here and listed in docs/recording.md.
+    let reason = json!({
+        "type": "object",
+        "properties": {"reason": {"type": "string", "enum": [
+            "target_reached", "lost_contact", "low_confidence", "sensor_silent",
+            "sensor_error", "board_error", "workspace_limit", "no_plan", "timeout",
+            "emergency_stop", "operator_quit"
+        ]}},
+        "required": ["reason"]
+    });
+    strict(
+        "The loop stopped (runtime::stream::StoppedRecord)",
+        &[time_field("s on the loop's clock"), ("reason", reason)],
+    )
+}
+
+/// Whether `value` conforms to `schema`, for the subset of JSON Schema used above (type,
+/// properties, required, additionalProperties, items, min/maxItems, anyOf, oneOf/const,
+/// enum, minimum, maximum). The first violation, with its path, otherwise.
+pub fn conforms(value: &Value, schema: &Value) -> Result<(), String> {
+    check(value, schema, "$")
+}
+
+fn check(value: &Value, schema: &Value, at: &str) -> Result<(), String> {
+    if let Some(options) = schema.get("anyOf").or_else(|| schema.get("oneOf"))
+        && let Some(options) = options.as_array()
+        && !options.iter().any(|s| check(value, s, at).is_ok())
+    {
+        return Err(format!("{at}: {value} matches none of the alternatives"));
+    }
+    if let Some(c) = schema.get("const")
+        && value != c
+    {
+        return Err(format!("{at}: {value} is not {c}"));
+    }
+    if let Some(allowed) = schema.get("enum").and_then(Value::as_array)
+        && !allowed.contains(value)
+    {
+        return Err(format!("{at}: {value} is not one of {allowed:?}"));
+    }
+    if let Some(kind) = schema.get("type").and_then(Value::as_str) {
+        check_type(value, kind, at)?;
+    }
+    if let Some(n) = value.as_f64() {
+        let below = schema
+            .get("minimum")
+            .and_then(Value::as_f64)
+            .is_some_and(|m| n < m);
+        let above = schema
+            .get("maximum")
+            .and_then(Value::as_f64)
+            .is_some_and(|m| n > m);
+        if below || above {
+            return Err(format!("{at}: {n} is out of range"));
+        }
+    }
+    if let Some(map) = value.as_object() {
+        check_object(map, schema, at)?;
+    }
+    if let Some(items) = value.as_array() {
+        let n = items.len() as u64;
+        let short = schema
+            .get("minItems")
+            .and_then(Value::as_u64)
+            .is_some_and(|m| n < m);
+        let long = schema
+            .get("maxItems")
+            .and_then(Value::as_u64)
+            .is_some_and(|m| n > m);
+        if short || long {
+            return Err(format!("{at}: {n} items"));
+        }
+        if let Some(item) = schema.get("items") {
+            for (k, v) in items.iter().enumerate() {
+                check(v, item, &format!("{at}[{k}]"))?;
+            }
+        }
+    }
+    Ok(())
+}
+
+fn check_type(value: &Value, kind: &str, at: &str) -> Result<(), String> {
+    let ok = match kind {
+        "object" => value.is_object(),
+        "array" => value.is_array(),
+        "string" => value.is_string(),
+        "boolean" => value.is_boolean(),
+        "null" => value.is_null(),
+        "number" => value.is_number(),
+        "integer" => value.is_u64() || value.is_i64(),
+        _ => false,
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(format!("{at}: {value} is not of type {kind}"))
+    }
+}
+
+fn check_object(
+    map: &serde_json::Map<String, Value>,
+    schema: &Value,
+    at: &str,
+) -> Result<(), String> {
+    let properties = schema.get("properties").and_then(Value::as_object);
+    for key in schema
+        .get("required")
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+        .filter_map(Value::as_str)
+    {
+        if !map.contains_key(key) {
+            return Err(format!("{at}: missing `{key}`"));
+        }
+    }
+    let closed = schema.get("additionalProperties") == Some(&Value::Bool(false));
+    for (key, v) in map {
+        match properties.and_then(|p| p.get(key)) {
+            Some(s) => check(v, s, &format!("{at}.{key}"))?,
+            None if closed => return Err(format!("{at}: unknown field `{key}`")),
+            None => {}
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn topics_and_schema_names_identify_each_channel() {
+        for c in Channel::ALL {
+            assert_eq!(Channel::of(c.topic(), c.schema_name()), Some(c));
+            assert_eq!(c.schema()["title"], c.schema_name());
+        }
+        assert_eq!(Channel::of("/tactile/bits", "sensor_msgs/Image"), None);
+    }
+
+    #[test]
+    fn the_checker_refuses_what_the_schemas_forbid() {
+        let s = Channel::Truth.schema();
+        let good = json!({"t": 0.5, "pose": [1, 2, 3], "tip": [0, 0], "outline": [[0, 1]]});
+        assert_eq!(conforms(&good, &s), Ok(()));
+        let extra = json!({"t": 0.5, "pose": [1, 2, 3], "tip": [0, 0], "outline": [], "x": 1});
+        assert!(
+            conforms(&extra, &s)
+                .unwrap_err()
+                .contains("unknown field `x`")
+        );
+        let short = json!({"t": 0.5, "pose": [1, 2], "tip": [0, 0], "outline": []});
+        assert!(conforms(&short, &s).unwrap_err().contains("$.pose"));
+        let missing = json!({"t": 0.5, "pose": [1, 2, 3], "tip": [0, 0]});
+        assert!(conforms(&missing, &s).unwrap_err().contains("outline"));
+    }
+}

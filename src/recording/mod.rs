@@ -1,0 +1,71 @@
+//! Recording and replay: telemetry sessions in MCAP (docs/recording.md).
+//!
+//! - [`channels`]: the topics, schema names and JSON schemas (Foxglove's `RawImage` and
+//!   `ImageAnnotations` for the tactile images and the pose overlay, `reorient.*` for the
+//!   rest);
+//! - [`encode`]: telemetry records to channel messages and back; [`overlay`] draws the
+//!   pose on the image;
+//! - [`writer`]: the MCAP writer, chunked for crash safety; [`recorder`] runs it on its
+//!   own thread from a telemetry subscription;
+//! - [`metadata`]: the session's metadata records (config, calibration);
+//! - [`reader`]: [`read_session`], tolerant of a file cut off mid-recording;
+//! - [`reprocess`]: the pose and state estimation re-run on the recorded frames and
+//!   compared with what was recorded.
+
+pub mod channels;
+pub mod encode;
+pub mod metadata;
+pub mod overlay;
+pub mod reader;
+pub mod recorder;
+pub mod reprocess;
+pub mod writer;
+
+pub use channels::Channel;
+pub use metadata::Metadata;
+pub use reader::{ChannelInfo, Session, Truncation, read_session, read_session_bytes};
+pub use recorder::{Recorder, RecorderHandle};
+pub use writer::{RecordingSummary, SessionWriter};
+
+/// What went wrong with a recording, naming the file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RecordingError {
+    #[error("{path}: the file exists; a recording is never overwritten without --force")]
+    Exists { path: String },
+    #[error("{path}: no such file")]
+    NotFound { path: String },
+    #[error("{path}: {reason}")]
+    Io { path: String, reason: String },
+    #[error("{path}: writing the recording: {reason}")]
+    Write { path: String, reason: String },
+    #[error("{path}: a record could not be encoded: {reason}")]
+    Encode { path: String, reason: String },
+    #[error("{path}: not an MCAP file: {reason}")]
+    NotMcap { path: String, reason: String },
+    #[error(
+        "{path}: an MCAP file, but not a reorient recording (written by `{library}`; its channels: {})",
+        if topics.is_empty() { "none".to_owned() } else { topics.join(", ") }
+    )]
+    NotReorient {
+        path: String,
+        library: String,
+        topics: Vec<String>,
+    },
+    #[error("{path}: the recording has no channel {topic} ({schema})")]
+    MissingChannel {
+        path: String,
+        topic: String,
+        schema: String,
+    },
+    #[error("{path}: nothing could be recovered: {reason}")]
+    NothingRecovered { path: String, reason: String },
+    #[error("{path}: a message on {topic} at {log_time_ns} ns does not decode: {reason}")]
+    BadMessage {
+        path: String,
+        topic: String,
+        log_time_ns: u64,
+        reason: String,
+    },
+    #[error("recorder: {0}")]
+    Thread(String),
+}

@@ -1,0 +1,233 @@
+//! The MCAP session writer: telemetry records to the channels of [`super::channels`],
+//! in zstd-compressed chunks, with the session's metadata.
+//!
+//! Crash safety comes from the chunking. A chunk is assembled in memory and written whole
+//! (the writer does not seek back into it), and a chunk is closed and flushed to the file
+//! after at most [`CHUNK_BYTES`] of messages or [`CHUNK_SECONDS`] of recorded time, always
+//! between two records. A recording cut off by a crash or a kill therefore ends in a whole
+//! number of chunks plus at most one partial chunk, which the reader drops: it loses at
+//! most the last second or so, and never half a frame. The schemas and channels are
+//! written and flushed in the first chunk when the file is created.
+//!
+//! Chunk boundaries depend on the records only (their times and sizes), never on the wall
+//! clock, and nothing in the file comes from the wall clock, so the same records give the
+//! same bytes.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Seek, Write};
+use std::path::{Path, PathBuf};
+
+use mcap::records::{MessageHeader, Metadata as McapMetadata};
+use mcap::{Compression, WriteOptions};
+use serde::Serialize;
+
+use super::RecordingError;
+use super::channels::{Channel, MESSAGE_ENCODING, SCHEMA_ENCODING};
+use super::encode::encode;
+use super::metadata::{Metadata, RECORDER_RECORD, REORIENT_RECORD};
+use crate::runtime::Telemetry;
+
+/// A chunk is closed once its messages pass this many bytes (uncompressed).
+pub const CHUNK_BYTES: usize = 256 * 1024;
+/// … or once it spans this much recorded time (s).
+pub const CHUNK_SECONDS: f64 = 1.0;
+/// The MCAP header's profile.
+pub const PROFILE: &str = "reorient";
+
+/// What a recording holds.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct RecordingSummary {
+    /// The file, when written to one.
+    pub path: Option<PathBuf>,
+    /// Telemetry records written.
+    pub records: u64,
+    /// Messages written, by topic.
+    pub messages: BTreeMap<String, u64>,
+    /// Records the recorder lost by falling behind the loop.
+    pub dropped: u64,
+    /// Chunks closed.
+    pub chunks: u64,
+}
+
+/// Writes one session.
+pub struct SessionWriter<W: Write + Seek> {
+    mcap: mcap::Writer<W>,
+    ids: BTreeMap<Channel, u16>,
+    sequences: BTreeMap<Channel, u32>,
+    /// Bytes of messages in the open chunk, and the time of its first record.
+    pending_bytes: usize,
+    chunk_opened_at: Option<f64>,
+    summary: RecordingSummary,
+    what: String,
+}
+
+impl SessionWriter<BufWriter<File>> {
+    /// Start a recording at `path`. An existing file is refused unless `force`.
+    pub fn create(
+        path: impl AsRef<Path>,
+        force: bool,
+        metadata: &Metadata,
+    ) -> Result<Self, RecordingError> {
+        let path = path.as_ref();
+        let shown = path.display().to_string();
+        let opened = if force {
+            File::create(path)
+        } else {
+            File::create_new(path)
+        };
+        let file = opened.map_err(|e| match e.kind() {
+            std::io::ErrorKind::AlreadyExists => RecordingError::Exists {
+                path: shown.clone(),
+            },
+            _ => RecordingError::Io {
+                path: shown.clone(),
+                reason: e.to_string(),
+            },
+        })?;
+        let mut writer = Self::new(BufWriter::new(file), metadata, &shown)?;
+        writer.summary.path = Some(path.to_path_buf());
+        Ok(writer)
+    }
+}
+
+impl<W: Write + Seek> SessionWriter<W> {
+    /// Start a recording on `out`; `what` names it in errors.
+    pub fn new(out: W, metadata: &Metadata, what: &str) -> Result<Self, RecordingError> {
+        let options = WriteOptions::new()
+            .profile(PROFILE)
+            .library(format!("reorient {}", env!("CARGO_PKG_VERSION")))
+            .compression(Some(Compression::Zstd))
+            // One thread: the same bytes every time, and no pool beside the loop.
+            .compression_threads(0)
+            .chunk_size(None)
+            .disable_seeking(true);
+        let fail = mcap_error(what);
+        let mut mcap = options.create(out).map_err(&fail)?;
+        let mut ids = BTreeMap::new();
+        for channel in Channel::ALL {
+            let schema = serde_json::to_vec(&channel.schema()).map_err(|e| fail_text(what, e))?;
+            let schema_id = mcap
+                .add_schema(channel.schema_name(), SCHEMA_ENCODING, &schema)
+                .map_err(&fail)?;
+            let id = mcap
+                .add_channel(
+                    schema_id,
+                    channel.topic(),
+                    MESSAGE_ENCODING,
+                    &BTreeMap::new(),
+                )
+                .map_err(&fail)?;
+            ids.insert(channel, id);
+        }
+        let mut writer = Self {
+            mcap,
+            ids,
+            sequences: BTreeMap::new(),
+            pending_bytes: 0,
+            chunk_opened_at: None,
+            summary: RecordingSummary::default(),
+            what: what.to_owned(),
+        };
+        // The metadata record closes the chunk of schemas and channels first.
+        writer.write_metadata(REORIENT_RECORD, &Metadata::program_record())?;
+        for (name, map) in metadata.records() {
+            writer.write_metadata(name, map)?;
+        }
+        writer.mcap.flush().map_err(&fail)?;
+        writer.summary.chunks = 1;
+        Ok(writer)
+    }
+
+    fn write_metadata(
+        &mut self,
+        name: &str,
+        map: &BTreeMap<String, String>,
+    ) -> Result<(), RecordingError> {
+        self.mcap
+            .write_metadata(&McapMetadata {
+                name: name.to_owned(),
+                metadata: map.clone(),
+            })
+            .map_err(mcap_error(&self.what))
+    }
+
+    /// Append one record; closes the chunk when it is full or old enough.
+    pub fn write(&mut self, record: &Telemetry) -> Result<(), RecordingError> {
+        let t = record.time();
+        let messages = encode(record).map_err(|e| RecordingError::Encode {
+            path: self.what.clone(),
+            reason: e,
+        })?;
+        for message in messages {
+            let channel_id = self.ids[&message.channel];
+            let counter = self.sequences.entry(message.channel).or_insert(0);
+            let sequence = message.sequence.unwrap_or(*counter);
+            *counter = counter.wrapping_add(1);
+            let header = MessageHeader {
+                channel_id,
+                sequence,
+                log_time: message.log_time_ns,
+                publish_time: message.log_time_ns,
+            };
+            self.mcap
+                .write_to_known_channel(&header, &message.data)
+                .map_err(mcap_error(&self.what))?;
+            self.pending_bytes += message.data.len();
+            *self
+                .summary
+                .messages
+                .entry(message.channel.topic().to_owned())
+                .or_insert(0) += 1;
+        }
+        self.summary.records += 1;
+        let opened = *self.chunk_opened_at.get_or_insert(t);
+        if self.pending_bytes >= CHUNK_BYTES || t - opened >= CHUNK_SECONDS {
+            self.close_chunk()?;
+        }
+        Ok(())
+    }
+
+    /// Close the open chunk and flush it to the file.
+    pub fn close_chunk(&mut self) -> Result<(), RecordingError> {
+        if self.chunk_opened_at.take().is_some() {
+            self.mcap.flush().map_err(mcap_error(&self.what))?;
+            self.pending_bytes = 0;
+            self.summary.chunks += 1;
+        }
+        Ok(())
+    }
+
+    /// The summary so far.
+    pub fn summary(&self) -> &RecordingSummary {
+        &self.summary
+    }
+
+    /// End the recording: the last chunk, a metadata record with the counts (`dropped`:
+    /// records the recorder lost), the summary section and the footer.
+    pub fn finish(mut self, dropped: u64) -> Result<(RecordingSummary, W), RecordingError> {
+        self.close_chunk()?;
+        self.summary.dropped = dropped;
+        let counts = BTreeMap::from([
+            ("records".to_owned(), self.summary.records.to_string()),
+            ("dropped".to_owned(), dropped.to_string()),
+        ]);
+        self.write_metadata(RECORDER_RECORD, &counts)?;
+        let fail = mcap_error(&self.what);
+        self.mcap.finish().map_err(&fail)?;
+        let mut out = self.mcap.into_inner();
+        out.flush().map_err(|e| fail_text(&self.what, e))?;
+        Ok((self.summary, out))
+    }
+}
+
+fn mcap_error(what: &str) -> impl Fn(mcap::McapError) -> RecordingError + '_ {
+    move |e| fail_text(what, e)
+}
+
+fn fail_text(what: &str, e: impl std::fmt::Display) -> RecordingError {
+    RecordingError::Write {
+        path: what.to_owned(),
+        reason: e.to_string(),
+    }
+}
