@@ -69,3 +69,18 @@ pub enum RecordingError {
     #[error("recorder: {0}")]
     Thread(String),
 }
+
+impl RecordingError {
+    /// The error of opening or creating `path`.
+    pub fn of_io(path: &str, e: &std::io::Error) -> Self {
+        let path = path.to_owned();
+        match e.kind() {
+            std::io::ErrorKind::NotFound => RecordingError::NotFound { path },
+            std::io::ErrorKind::AlreadyExists => RecordingError::Exists { path },
+            _ => RecordingError::Io {
+                path,
+                reason: e.to_string(),
+            },
+        }
+    }
+}

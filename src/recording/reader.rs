@@ -22,8 +22,8 @@ use super::metadata::Metadata;
 use crate::runtime::Telemetry;
 use crate::runtime::stream::FrameRecord;
 
-/// The largest chunk (uncompressed) the reader opens; the writer's are 256 KiB.
-const MAX_CHUNK_BYTES: u64 = 256 * 1024 * 1024;
+/// The largest chunk (uncompressed) the reader opens; the writer's are about 256 KiB.
+const MAX_CHUNK_BYTES: u64 = 64 * 1024 * 1024;
 
 /// A recording, read back.
 #[derive(Debug, Clone, PartialEq)]
@@ -177,23 +177,10 @@ fn walk(bytes: &[u8], start: usize, scan: &mut Scan) -> (usize, Option<String>) 
                 )),
             );
         }
-        if rest.len() < 9 {
-            return (at, Some(format!("a record header cut off at byte {at}")));
-        }
-        let op = rest[0];
-        let mut len_bytes = [0u8; 8];
-        len_bytes.copy_from_slice(&rest[1..9]);
-        let len = u64::from_le_bytes(len_bytes);
-        let available = (rest.len() - 9) as u64;
-        if len > available {
-            return (
-                at,
-                Some(format!(
-                    "record 0x{op:02x} at byte {at} needs {len} bytes, the file has {available} more (cut off)"
-                )),
-            );
-        }
-        let body = &rest[9..9 + len as usize];
+        let (op, body) = match split_record(rest) {
+            Ok(r) => r,
+            Err(e) => return (at, Some(format!("at byte {at}: {e} (cut off)"))),
+        };
         let record = match mcap::parse_record(op, body) {
             Ok(r) => r,
             Err(e) => return (at, Some(format!("record 0x{op:02x} at byte {at}: {e}"))),
@@ -213,25 +200,70 @@ fn walk(bytes: &[u8], start: usize, scan: &mut Scan) -> (usize, Option<String>) 
         if let Err(e) = taken {
             return (at, Some(format!("chunk at byte {at}: {e}")));
         }
-        at += 9 + len as usize;
+        at += 9 + body.len();
     }
 }
 
-/// The records of a chunk, all or none.
+/// The opcode and body of the record at the start of `bytes` (MCAP framing: opcode u8,
+/// body length u64 little-endian, body), checked against what is there.
+fn split_record(bytes: &[u8]) -> Result<(u8, &[u8]), String> {
+    let Some((header, rest)) = bytes.split_first_chunk::<9>() else {
+        return Err("a record header is cut off".into());
+    };
+    let op = header[0];
+    let mut len = [0u8; 8];
+    len.copy_from_slice(&header[1..]);
+    let len = u64::from_le_bytes(len);
+    if len > rest.len() as u64 {
+        return Err(format!(
+            "record 0x{op:02x} needs {len} bytes, {} are there",
+            rest.len()
+        ));
+    }
+    Ok((op, &rest[..len as usize]))
+}
+
+/// The records of a chunk, all or none. The chunk is opened here rather than by the
+/// `mcap` crate's chunk reader, which trusts the record lengths inside a chunk and would
+/// try to allocate whatever a damaged length says: the size is bounded, the data checked
+/// against the chunk's CRC, and every inner length checked against what is there.
 fn open_chunk(
     header: mcap::records::ChunkHeader,
     data: &[u8],
 ) -> Result<Vec<Record<'static>>, String> {
-    if header.uncompressed_size > MAX_CHUNK_BYTES {
+    let size = header.uncompressed_size;
+    // zstd cannot expand data more than about 1000-fold in practice for these records;
+    // anything claiming more is damage, and is refused before allocating for it.
+    if size > MAX_CHUNK_BYTES || size > 4096 + 1024 * data.len() as u64 {
         return Err(format!(
-            "it claims {} bytes uncompressed, more than any recording holds",
-            header.uncompressed_size
+            "it claims {size} bytes uncompressed from {} bytes",
+            data.len()
         ));
     }
-    let reader = mcap::read::ChunkReader::new(header, data).map_err(|e| e.to_string())?;
-    reader
-        .map(|r| r.map(Record::into_owned).map_err(|e| e.to_string()))
-        .collect()
+    let content = match header.compression.as_str() {
+        "" => data.to_vec(),
+        "zstd" => zstd::bulk::decompress(data, size as usize).map_err(|e| format!("zstd: {e}"))?,
+        other => return Err(format!("compression `{other}` is not supported")),
+    };
+    if content.len() as u64 != size {
+        return Err(format!(
+            "{} bytes uncompressed, the header says {size}",
+            content.len()
+        ));
+    }
+    if header.uncompressed_crc != 0 && crc32fast::hash(&content) != header.uncompressed_crc {
+        return Err("its CRC does not match".into());
+    }
+    let mut records = Vec::new();
+    let mut at = 0;
+    while at < content.len() {
+        let (op, body) =
+            split_record(&content[at..]).map_err(|e| format!("at byte {at} of the chunk: {e}"))?;
+        let record = mcap::parse_record(op, body).map_err(|e| e.to_string())?;
+        records.push(record.into_owned());
+        at += 9 + body.len();
+    }
+    Ok(records)
 }
 
 fn assemble(
