@@ -21,6 +21,7 @@ pub mod plot;
 pub mod poles;
 pub mod pose;
 mod pose_overlay;
+pub mod replay;
 pub mod run;
 pub mod scan;
 mod shape;
@@ -58,6 +59,7 @@ pub enum Command {
     Pose(pose::PoseArgs),
     Scan(scan::ScanArgs),
     Run(run::RunArgs),
+    Replay(replay::ReplayArgs),
     Calibrate(calibrate::CalibrateArgs),
 }
 
@@ -84,6 +86,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
                 }
             });
         }
+        Command::Replay(args) => replay::run(&args),
         Command::Calibrate(args) => calibrate::run(args),
     })
 }
