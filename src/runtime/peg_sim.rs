@@ -67,6 +67,9 @@ pub struct PegSimConfig {
     /// its net motion pushes. The world moves the peg only by net pushing motion; a net
     /// separation beyond this is contact lost.
     pub contact_slack_mm: f64,
+    /// The scanner's comparator threshold (0–255 of the ADC's scale): the calibration's
+    /// level when one is loaded; default 27, a half-covered taxel under the 10 psi grip.
+    pub threshold: u8,
 }
 
 impl Default for PegSimConfig {
@@ -90,6 +93,7 @@ impl Default for PegSimConfig {
             cartesian: CartesianConfig::default(),
             sensing: Sensing::Ideal,
             contact_slack_mm: 0.1,
+            threshold: ScanSettings::default().threshold,
         }
     }
 }
@@ -649,6 +653,7 @@ fn tactile_chain(
     scanner
         .activate(ScanSettings {
             rate_hz: rate as u16,
+            threshold: config.threshold,
             ..ScanSettings::default()
         })
         .map_err(|e| SimError::Scanner(e.to_string()))?;

@@ -108,6 +108,8 @@ pub struct PipelineConfig {
     pub board: BoardBackend,
     /// The simulated world's thread (ignored with real devices).
     pub physics: PhysicsOptions,
+    /// The scanner's comparator threshold (`PegSimConfig::threshold`).
+    pub threshold: u8,
 }
 
 impl PipelineConfig {
@@ -130,6 +132,7 @@ impl PipelineConfig {
                 contact_slack_mm: sim.contact_slack_mm,
                 ..PhysicsOptions::default()
             },
+            threshold: sim.threshold,
         }
     }
 
@@ -257,6 +260,7 @@ impl Pipeline {
         scanner
             .activate(crate::scan::ScanSettings {
                 rate_hz,
+                threshold: config.threshold,
                 ..crate::scan::ScanSettings::default()
             })
             .map_err(|e| PipelineError::Sensor(e.to_string()))?;
