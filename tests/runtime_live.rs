@@ -132,3 +132,36 @@ fn a_speed_that_is_not_positive_is_refused() {
         assert!(spawn(sim, Pace::RealTime { speed }, AfterStop::End).is_err());
     }
 }
+
+#[test]
+fn creep_compensation_needs_raw_levels_and_a_valid_law() {
+    use reorient::runtime::peg_sim::Sensing;
+    use reorient::scan::sim::SimConfig;
+    use reorient::tactile::calibration::CreepLaw;
+    use reorient_sensor::protocol::FrameMode;
+    let law = CreepLaw {
+        coefficient: 3.8,
+        time_constant_s: 10.0,
+    };
+    let compensate = |config: PegSimConfig, law| {
+        PegSim::new(config)
+            .unwrap()
+            .command(LoopCommand::SetCreepCompensation(Some(law)))
+    };
+    let ideal = compensate(axial(3.0), law).unwrap_err();
+    assert!(ideal.contains("ideal"), "{ideal}");
+    let tactile = |mode| PegSimConfig {
+        sensing: Sensing::Tactile(SimConfig::seeded(1)),
+        frame_mode: mode,
+        ..axial(3.0)
+    };
+    let bits = compensate(tactile(FrameMode::Bits), law).unwrap_err();
+    assert!(bits.contains("raw levels"), "{bits}");
+    let bad = CreepLaw {
+        time_constant_s: 0.0,
+        ..law
+    };
+    let refused = compensate(tactile(FrameMode::Raw), bad).unwrap_err();
+    assert!(refused.contains("time_constant_s"), "{refused}");
+    assert_eq!(compensate(tactile(FrameMode::Raw), law), Ok(()));
+}

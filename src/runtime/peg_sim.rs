@@ -31,10 +31,13 @@ use crate::plan::{Pose, wrap_angle};
 use crate::scan::clock::{Clock, VirtualClock};
 use crate::scan::sim::{SimConfig, SimScanner};
 use crate::scan::{ScanEvent, ScanSettings, Scanner};
+use crate::tactile::calibration::onset::DEFAULT_TOUCHED_LEVEL;
+use crate::tactile::calibration::{CreepCompensator, CreepLaw};
 use crate::tactile::{ContactImage, PoseConfig, PoseEstimator};
 use crate::world::SlidingBody;
 use crate::world::peg::InGraspPeg;
 use crate::world::{SlidingWorld, WorldError};
+use reorient_sensor::protocol::FrameMode;
 
 /// Seconds between status records.
 const STATUS_PERIOD_S: f64 = 0.1;
@@ -62,6 +65,10 @@ pub struct PegSimConfig {
     pub physics_substeps: usize,
     pub cartesian: CartesianConfig,
     pub sensing: Sensing,
+    /// How the simulated scanner sends its frames (tactile sensing): comparator bits (the
+    /// default scenario), or raw levels with the bits thresholded from them — what the
+    /// dashboard's heat map, histogram and creep hold test need.
+    pub frame_mode: FrameMode,
 }
 
 impl Default for PegSimConfig {
@@ -77,6 +84,7 @@ impl Default for PegSimConfig {
             physics_substeps: 5,
             cartesian: CartesianConfig::default(),
             sensing: Sensing::Ideal,
+            frame_mode: FrameMode::Bits,
         }
     }
 }
@@ -87,6 +95,12 @@ struct TactileChain {
     estimator: PoseEstimator,
     /// The peg's true pose, for the scanner's contact source.
     truth: Arc<Mutex<Pose>>,
+    /// Notes every taxel's load onset from the raw levels from the start, so that
+    /// compensation switched on later divides by the creep of each taxel's whole loaded
+    /// time.
+    compensator: CreepCompensator,
+    /// Whether the loop thresholds the compensated levels instead of the device's bits.
+    compensating: bool,
 }
 
 /// Why a simulation could not start.
@@ -215,9 +229,15 @@ impl PegSim {
                 }
                 let frame = next_frame(&mut chain.scanner)?;
                 let now = self.clock.now_s();
-                self.telemetry
-                    .publish(&Telemetry::Frame(FrameRecord::of_frame(&frame, now)));
-                let bits = (0..frame.taxel_count()).map(|k| frame.is_on(k)).collect();
+                let mut record = FrameRecord::of_frame(&frame, now);
+                if let Some(raw) = &frame.raw {
+                    let on = chain.compensator.thresholded(now, raw, frame.threshold);
+                    if chain.compensating {
+                        record.bits = on.iter().map(|&b| u8::from(b)).collect();
+                    }
+                }
+                let bits = record.bits.iter().map(|&b| b == 1).collect();
+                self.telemetry.publish(&Telemetry::Frame(record));
                 let image = ContactImage::from_bits(bits).map_err(|e| e.to_string())?;
                 let result = chain.estimator.estimate(&image);
                 self.telemetry
@@ -456,6 +476,22 @@ impl PegSim {
                     .map_err(|e| e.to_string())?,
                 None => return Err("ideal sensing has no threshold".into()),
             },
+            LoopCommand::SetCreepCompensation(law) => {
+                let Some(chain) = self.tactile.as_mut() else {
+                    return Err("ideal sensing has no creep to compensate".into());
+                };
+                if self.config.frame_mode != FrameMode::Raw {
+                    return Err("creep compensation needs raw levels (frame mode raw)".into());
+                }
+                match law {
+                    Some(law) => {
+                        law.validate().map_err(|e| e.to_string())?;
+                        chain.compensator.set_law(law);
+                        chain.compensating = true;
+                    }
+                    None => chain.compensating = false,
+                }
+            }
             LoopCommand::EmergencyStop => {
                 self.stop_axes();
                 self.supervisor.stop(StopReason::EmergencyStop);
@@ -594,13 +630,18 @@ fn tactile_chain(
     scanner
         .activate(ScanSettings {
             rate_hz: rate as u16,
+            mode: config.frame_mode,
             ..ScanSettings::default()
         })
         .map_err(|e| SimError::Scanner(e.to_string()))?;
+    let layout = sim.layout;
+    let taxels = usize::from(layout.rows) * usize::from(layout.cols);
     Ok(TactileChain {
         scanner,
         estimator: PoseEstimator::new(PoseConfig::default()),
         truth,
+        compensator: CreepCompensator::new(CreepLaw::NONE, taxels, DEFAULT_TOUCHED_LEVEL),
+        compensating: false,
     })
 }
 

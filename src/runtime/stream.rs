@@ -13,6 +13,7 @@ use super::supervisor::StopReason;
 use crate::control::Gains;
 use crate::plan::{Plan, Pose, Segment, Strategy};
 use crate::scan::Frame;
+use crate::tactile::calibration::CreepLaw;
 use crate::tactile::{ContactPose, NoPose};
 
 /// One record of the telemetry stream.
@@ -53,7 +54,8 @@ pub struct FrameRecord {
     pub cols: u8,
     /// The comparator threshold in force.
     pub threshold: u8,
-    /// One byte per taxel, row-major, pad row 0 first: 1 is contact.
+    /// One byte per taxel, row-major, pad row 0 first: 1 is contact — the device's bits,
+    /// or the creep-compensated image when the loop compensates.
     pub bits: Vec<u8>,
     /// The raw 8-bit levels, row-major, when the device sent them.
     pub raw: Option<Vec<u8>>,
@@ -327,6 +329,11 @@ pub enum LoopCommand {
     SetGains(Gains),
     /// The comparator threshold, sent to the scanner.
     SetThreshold(u8),
+    /// Compensate the sensor's creep with this law (appendix 2.2), or stop compensating
+    /// (`None`): the loop thresholds each taxel's raw level divided by the law's factor
+    /// for its time since load, and publishes those bits as the frame's contact image.
+    /// Needs raw levels.
+    SetCreepCompensation(Option<CreepLaw>),
     /// Stop the arm now and end the run with [`StopReason::EmergencyStop`].
     EmergencyStop,
     /// End the run.

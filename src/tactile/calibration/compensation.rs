@@ -64,6 +64,14 @@ impl CreepCompensator {
         self
     }
 
+    /// Compensate with `law` from now on (per-taxel coefficients are dropped), keeping the
+    /// load onsets noted so far: a compensator that has watched from the start can be
+    /// switched on later with each taxel's whole loaded time.
+    pub fn set_law(&mut self, law: CreepLaw) {
+        self.law = law;
+        self.coefficients = None;
+    }
+
     fn factor(&self, k: usize, loaded_s: f64) -> f64 {
         let law = match &self.coefficients {
             Some(cs) => CreepLaw {
