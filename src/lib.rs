@@ -40,6 +40,9 @@
 //!   the format of docs/fixtures.md); a runner thread delivering [`scan::ScanEvent`]s on a
 //!   channel that never blocks the scanner.
 
+//! - [`dashboard`]: the ratatui terminal dashboard (live reorientation, calibration of the
+//!   threshold and the creep, replay): app state applying every telemetry record, one
+//!   widget per file, and a crossbeam `select!` event loop that never blocks the loop.
 //! - [`tactile`]: tactile image processing (appendix 2.4): the 44×44 contact image in
 //!   the pad frame, noise cleanup, image moments and the principal-axis angle, the
 //!   centre-difference edge mask, a (ρ, θ) Hough transform with least-squares refined
@@ -48,6 +51,7 @@
 
 pub mod arm;
 pub mod control;
+pub mod dashboard;
 pub mod mechanics;
 pub mod plan;
 pub mod plant;

@@ -1,0 +1,385 @@
+//! The dashboard's state and what the keys do. Keys become [`Effect`]s — commands for the
+//! loop, the recording toggle, a file to write, quitting — which the event loop carries
+//! out, so the whole app runs without a terminal or a loop in tests.
+
+use crossterm::event::{KeyCode, KeyEvent};
+
+use super::calibration::CalibrationState;
+use super::keys::{Action, Views, action_for};
+use super::picture::LoopPicture;
+use super::replay::Replay;
+use crate::control::Gains;
+use crate::plan::{Pose, Strategy};
+use crate::runtime::stream::pose_of_array;
+use crate::runtime::{LoopCommand, Telemetry};
+use crate::tactile::calibration::Calibration;
+
+/// The views.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum View {
+    Live,
+    Calibration,
+    Replay,
+}
+
+impl View {
+    pub fn keys(self) -> Views {
+        match self {
+            View::Live => Views::LIVE,
+            View::Calibration => Views::CALIBRATION,
+            View::Replay => Views::REPLAY,
+        }
+    }
+}
+
+/// What the event loop is asked to do.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Effect {
+    Send(LoopCommand),
+    /// Start (`true`) or stop recording.
+    Record(bool),
+    /// Write the calibration to the dashboard's calibration file.
+    SaveCalibration(Calibration),
+    Quit,
+}
+
+/// A line being typed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Editor {
+    Target(String),
+    Gains(String),
+}
+
+/// The recording's state as the dashboard knows it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Recording {
+    /// No recorder was given.
+    Unavailable,
+    Off,
+    /// Recording, with what the recorder said (e.g. the file).
+    On(String),
+}
+
+/// The strategies `s` cycles through.
+pub const STRATEGIES: [Strategy; 4] = [
+    Strategy::Tangent,
+    Strategy::Bisect,
+    Strategy::Peg3,
+    Strategy::OneStep,
+];
+
+/// The charts' window limits and default (s).
+pub const WINDOW_RANGE_S: (f64, f64) = (2.0, 600.0);
+pub const DEFAULT_WINDOW_S: f64 = 20.0;
+
+/// The dashboard.
+#[derive(Debug, Clone)]
+pub struct App {
+    pub view: View,
+    pub help: bool,
+    /// The loop as every record so far describes it.
+    pub picture: LoopPicture,
+    /// The picture shown while the display is frozen (records keep being applied).
+    pub frozen: Option<LoopPicture>,
+    pub window_s: f64,
+    pub editor: Option<Editor>,
+    /// The target being moved with the keys, `[x mm, y mm, angle rad]`.
+    pub moving_target: Option<[f64; 3]>,
+    /// The strategy asked for last (index into [`STRATEGIES`]).
+    pub strategy: Option<usize>,
+    /// The latest notice: a refusal, the recorder's answer, an input error.
+    pub message: Option<String>,
+    pub recording: Recording,
+    pub calibration: CalibrationState,
+    pub replay: Option<Replay>,
+    /// Telemetry records this dashboard lost by falling behind.
+    pub telemetry_dropped: u64,
+    /// The calibration file `w` writes.
+    pub calibration_path: String,
+}
+
+impl App {
+    /// A dashboard on a live loop; `recorder`: whether a recording toggle was given.
+    pub fn live(recorder: bool, calibration_path: impl Into<String>) -> Self {
+        Self {
+            view: View::Live,
+            help: false,
+            picture: LoopPicture::default(),
+            frozen: None,
+            window_s: DEFAULT_WINDOW_S,
+            editor: None,
+            moving_target: None,
+            strategy: None,
+            message: None,
+            recording: if recorder {
+                Recording::Off
+            } else {
+                Recording::Unavailable
+            },
+            calibration: CalibrationState::default(),
+            replay: None,
+            telemetry_dropped: 0,
+            calibration_path: calibration_path.into(),
+        }
+    }
+
+    /// A dashboard replaying a recorded session.
+    pub fn replay(records: Vec<Telemetry>) -> Self {
+        Self {
+            view: View::Replay,
+            replay: Some(Replay::new(records)),
+            ..Self::live(false, "")
+        }
+    }
+
+    /// Apply a telemetry record.
+    pub fn apply(&mut self, record: Telemetry) {
+        if let Telemetry::Frame(frame) = &record {
+            self.calibration.note_frame(frame);
+        }
+        self.picture.apply(record);
+    }
+
+    /// What is drawn: the replay's cursor, the frozen snapshot, or the live picture.
+    pub fn shown(&self) -> &LoopPicture {
+        if let Some(replay) = &self.replay {
+            return &replay.at_cursor;
+        }
+        self.frozen.as_ref().unwrap_or(&self.picture)
+    }
+
+    /// The picture whose histories the charts draw (the whole session in a replay).
+    pub fn charted(&self) -> &LoopPicture {
+        match &self.replay {
+            Some(replay) => &replay.whole,
+            None => self.shown(),
+        }
+    }
+
+    /// The target shown: the one being moved, else the plan's.
+    pub fn target(&self) -> Option<[f64; 3]> {
+        self.moving_target
+            .or_else(|| self.shown().plan.as_ref().map(|p| p.target))
+    }
+
+    /// Handle a key press.
+    pub fn handle_key(&mut self, key: KeyEvent) -> Vec<Effect> {
+        if self.editor.is_some() {
+            return self.edit(key);
+        }
+        let Some(action) = action_for(self.view.keys(), &key) else {
+            return Vec::new();
+        };
+        if self.help && !matches!(action, Action::Help | Action::Close | Action::Quit) {
+            self.help = false;
+        }
+        self.act(action)
+    }
+
+    fn act(&mut self, action: Action) -> Vec<Effect> {
+        let send = |c| vec![Effect::Send(c)];
+        match action {
+            Action::Quit => return vec![Effect::Send(LoopCommand::Quit), Effect::Quit],
+            Action::Help => self.help = !self.help,
+            Action::Close => {
+                self.help = false;
+                self.moving_target = None;
+            }
+            Action::PauseResume => {
+                let paused = self.picture.status.as_ref().is_some_and(|s| s.paused);
+                return send(if paused {
+                    LoopCommand::Resume
+                } else {
+                    LoopCommand::Pause
+                });
+            }
+            Action::Freeze => {
+                self.frozen = match self.frozen {
+                    Some(_) => None,
+                    None => Some(self.picture.clone()),
+                }
+            }
+            Action::EmergencyStop => return send(LoopCommand::EmergencyStop),
+            Action::Record => return self.toggle_recording(),
+            Action::ToggleCalibration => {
+                self.view = match self.view {
+                    View::Calibration => View::Live,
+                    _ => View::Calibration,
+                }
+            }
+            Action::TypeTarget => self.editor = Some(Editor::Target(String::new())),
+            Action::MoveTarget(dx, dy, da) => self.move_target(dx, dy, da),
+            Action::SendTarget => {
+                if let Some(t) = self.moving_target.take() {
+                    return send(LoopCommand::SetTarget(pose_of_array(t)));
+                }
+            }
+            Action::NextStrategy => {
+                let next = self.strategy.map_or(1, |i| (i + 1) % STRATEGIES.len());
+                self.strategy = Some(next);
+                return send(LoopCommand::SetStrategy(STRATEGIES[next]));
+            }
+            Action::EditGains => self.editor = Some(Editor::Gains(String::new())),
+            Action::WiderWindow => self.window_s = (self.window_s * 2.0).min(WINDOW_RANGE_S.1),
+            Action::NarrowerWindow => self.window_s = (self.window_s / 2.0).max(WINDOW_RANGE_S.0),
+            Action::ThresholdBy(delta) => {
+                let level = self.calibration.stepped_threshold(delta);
+                return self.ask_threshold(level, false);
+            }
+            Action::ApplyOtsu => match &self.calibration.otsu {
+                Some(Ok(level)) => return self.ask_threshold(*level, true),
+                Some(Err(why)) => self.message = Some(format!("no Otsu level: {why}")),
+                None => self.message = Some("no Otsu level yet: no frames".into()),
+            },
+            Action::HoldTest => return self.hold_test(),
+            Action::Compensation => return self.toggle_compensation(),
+            Action::SaveCalibration => {
+                let unix_s = std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map_or(0, |d| d.as_secs());
+                return vec![Effect::SaveCalibration(
+                    self.calibration.calibration(unix_s),
+                )];
+            }
+            Action::PlayPause => {
+                if let Some(r) = &mut self.replay {
+                    r.playing = !r.playing;
+                }
+            }
+            Action::Step(n) => self.replay.iter_mut().for_each(|r| r.step(n)),
+            Action::Faster => self.replay.iter_mut().for_each(Replay::faster),
+            Action::Slower => self.replay.iter_mut().for_each(Replay::slower),
+            Action::Rewind => self.replay.iter_mut().for_each(Replay::rewind),
+        }
+        Vec::new()
+    }
+
+    fn toggle_recording(&mut self) -> Vec<Effect> {
+        match self.recording {
+            Recording::Unavailable => {
+                self.message = Some("recording is unavailable: no recorder was given".into());
+                Vec::new()
+            }
+            Recording::Off => vec![Effect::Record(true)],
+            Recording::On(_) => vec![Effect::Record(false)],
+        }
+    }
+
+    /// The recorder's answer to a [`Effect::Record`].
+    pub fn recording_result(&mut self, on: bool, result: Result<String, String>) {
+        match result {
+            Ok(what) => {
+                self.message = Some(format!(
+                    "recording {}: {what}",
+                    if on { "started" } else { "stopped" }
+                ));
+                self.recording = if on {
+                    Recording::On(what)
+                } else {
+                    Recording::Off
+                };
+            }
+            Err(why) => self.message = Some(format!("recording: {why}")),
+        }
+    }
+
+    fn move_target(&mut self, dx: f64, dy: f64, da_deg: f64) {
+        let from = self
+            .moving_target
+            .or_else(|| self.picture.plan.as_ref().map(|p| p.target))
+            .or_else(|| self.picture.truth.as_ref().map(|t| t.pose))
+            .unwrap_or([0.0; 3]);
+        self.moving_target = Some([from[0] + dx, from[1] + dy, from[2] + da_deg.to_radians()]);
+    }
+
+    fn ask_threshold(&mut self, level: u8, otsu: bool) -> Vec<Effect> {
+        self.calibration.requested = Some(level);
+        self.calibration.otsu_applied = otsu;
+        vec![Effect::Send(LoopCommand::SetThreshold(level))]
+    }
+
+    fn hold_test(&mut self) -> Vec<Effect> {
+        let now = self.picture.now;
+        if self.calibration.hold.is_some() {
+            self.calibration.end_hold(now);
+            return Vec::new();
+        }
+        let taxels = self
+            .picture
+            .frame
+            .as_ref()
+            .map_or(44 * 44, |f| usize::from(f.rows) * usize::from(f.cols));
+        self.calibration.start_hold(now, taxels);
+        vec![Effect::Send(LoopCommand::Pause)]
+    }
+
+    fn toggle_compensation(&mut self) -> Vec<Effect> {
+        if self.calibration.compensating {
+            self.calibration.compensating = false;
+            return vec![Effect::Send(LoopCommand::SetCreepCompensation(None))];
+        }
+        let Some(fit) = self.calibration.fitted() else {
+            self.message = Some("no creep fit yet: run a hold test first (h, wait, h)".into());
+            return Vec::new();
+        };
+        let law = fit.law;
+        self.calibration.compensating = true;
+        vec![Effect::Send(LoopCommand::SetCreepCompensation(Some(law)))]
+    }
+
+    /// A key while a line is being typed: characters, Backspace, Enter sends, Esc cancels.
+    fn edit(&mut self, key: KeyEvent) -> Vec<Effect> {
+        let Some(editor) = &mut self.editor else {
+            return Vec::new();
+        };
+        let text = match editor {
+            Editor::Target(s) | Editor::Gains(s) => s,
+        };
+        match key.code {
+            KeyCode::Char(c) => text.push(c),
+            KeyCode::Backspace => {
+                text.pop();
+            }
+            KeyCode::Esc => self.editor = None,
+            KeyCode::Enter => {
+                let Some(editor) = self.editor.take() else {
+                    return Vec::new();
+                };
+                return match parse_editor(&editor) {
+                    Ok(command) => vec![Effect::Send(command)],
+                    Err(why) => {
+                        self.message = Some(why);
+                        Vec::new()
+                    }
+                };
+            }
+            _ => {}
+        }
+        Vec::new()
+    }
+}
+
+/// The command a typed line asks for.
+fn parse_editor(editor: &Editor) -> Result<LoopCommand, String> {
+    let (text, what) = match editor {
+        Editor::Target(s) => (s, "target X,Y,DEG"),
+        Editor::Gains(s) => (s, "gains KPHI,KD[,KI]"),
+    };
+    let values: Vec<f64> = text
+        .split(',')
+        .map(|v| v.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("{what}: {text:?} is not numbers separated by commas ({e})"))?;
+    match editor {
+        Editor::Target(_) => match values[..] {
+            [x, y, deg] => Ok(LoopCommand::SetTarget(Pose::new(x, y, deg.to_radians()))),
+            _ => Err(format!(
+                "{what}: three numbers are needed, got {}",
+                values.len()
+            )),
+        },
+        Editor::Gains(_) => Gains::from_slice(&values)
+            .map(LoopCommand::SetGains)
+            .map_err(|e| format!("{what}: {e}")),
+    }
+}

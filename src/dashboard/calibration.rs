@@ -1,0 +1,169 @@
+//! The calibration view's state: the raw-level histogram, the threshold asked for and the
+//! one the frames show in force, Otsu's suggestion, and the creep hold test — the patch
+//! area and the loaded taxels' mean level plotted live, the log-time law of appendix 2.2
+//! fitted with [`fit_creep_law`] when the hold ends, compensation with that law switched
+//! on and off in the loop, and the result written as the calibration TOML.
+
+use std::collections::VecDeque;
+
+use crate::runtime::stream::FrameRecord;
+use crate::tactile::calibration::file::{CreepCalibration, CreepFitSource, ThresholdCalibration};
+use crate::tactile::calibration::onset::DEFAULT_TOUCHED_LEVEL;
+use crate::tactile::calibration::threshold::otsu_threshold;
+use crate::tactile::calibration::{
+    Calibration, CreepFit, CreepFitOptions, HoldRecorder, ThresholdMethod, fit_creep_law,
+    rfc3339_utc,
+};
+
+/// Levels per histogram bin.
+pub const BIN_LEVELS: usize = 8;
+/// Seconds of the area and level plot.
+pub const TRACE_S: f64 = 120.0;
+
+/// One frame's patch area and loaded level, for the plot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TracePoint {
+    pub t: f64,
+    /// Taxels on in the contact image the loop used.
+    pub area: usize,
+    /// Mean raw level of the taxels above the touched level.
+    pub mean_level: f64,
+}
+
+/// A hold test in progress.
+#[derive(Debug, Clone)]
+pub struct Hold {
+    pub started_at: f64,
+    pub recorder: HoldRecorder,
+}
+
+/// The calibration view's state.
+#[derive(Debug, Clone, Default)]
+pub struct CalibrationState {
+    /// The latest frame's raw-level histogram (bins of [`BIN_LEVELS`]), when it had raw levels.
+    pub histogram: Option<Vec<u64>>,
+    /// The threshold the frames show in force, and the one last asked for.
+    pub threshold: Option<u8>,
+    pub requested: Option<u8>,
+    /// Otsu's level on the latest frame, or why there is none.
+    pub otsu: Option<Result<u8, String>>,
+    /// Whether the threshold asked for last was Otsu's suggestion (saved as `otsu`).
+    pub otsu_applied: bool,
+    pub trace: VecDeque<TracePoint>,
+    pub hold: Option<Hold>,
+    /// The last hold test: when it ran (start, end), and its fit or why there is none.
+    pub last_hold: Option<(f64, f64)>,
+    pub fit: Option<Result<CreepFit, String>>,
+    pub compensating: bool,
+    /// The last save's outcome.
+    pub saved: Option<Result<String, String>>,
+}
+
+impl CalibrationState {
+    /// Take in a frame.
+    pub fn note_frame(&mut self, frame: &FrameRecord) {
+        self.threshold = Some(frame.threshold);
+        let area = frame.bits.iter().filter(|&&b| b == 1).count();
+        let Some(raw) = &frame.raw else {
+            self.histogram = None;
+            self.otsu = Some(Err("the frames carry no raw levels".into()));
+            self.push_trace(frame.t, area, f64::NAN);
+            return;
+        };
+        let mut bins = vec![0u64; 256 / BIN_LEVELS];
+        for &level in raw {
+            bins[usize::from(level) / BIN_LEVELS] += 1;
+        }
+        self.histogram = Some(bins);
+        self.otsu = Some(otsu_threshold(&[raw], DEFAULT_TOUCHED_LEVEL).map_err(|e| e.to_string()));
+        let loaded: Vec<f64> = raw
+            .iter()
+            .filter(|&&l| l >= DEFAULT_TOUCHED_LEVEL)
+            .map(|&l| f64::from(l))
+            .collect();
+        let mean = if loaded.is_empty() {
+            0.0
+        } else {
+            loaded.iter().sum::<f64>() / loaded.len() as f64
+        };
+        self.push_trace(frame.t, area, mean);
+        if let Some(hold) = &mut self.hold {
+            hold.recorder.note(frame.t - hold.started_at, raw);
+        }
+    }
+
+    fn push_trace(&mut self, t: f64, area: usize, mean_level: f64) {
+        self.trace.push_back(TracePoint {
+            t,
+            area,
+            mean_level,
+        });
+        while self.trace.front().is_some_and(|p| t - p.t > TRACE_S) {
+            self.trace.pop_front();
+        }
+    }
+
+    /// The threshold `delta` levels from the one in force (or asked for), clamped to 1–255.
+    pub fn stepped_threshold(&self, delta: i16) -> u8 {
+        let base = self.requested.or(self.threshold).unwrap_or(27);
+        (i16::from(base) + delta).clamp(1, 255) as u8
+    }
+
+    /// Start a hold test at `now` (frames from now on are recorded).
+    pub fn start_hold(&mut self, now: f64, taxels: usize) {
+        self.hold = Some(Hold {
+            started_at: now,
+            recorder: HoldRecorder::new(taxels, DEFAULT_TOUCHED_LEVEL),
+        });
+        self.fit = None;
+    }
+
+    /// End the hold test at `now` and fit the creep law to it.
+    pub fn end_hold(&mut self, now: f64) {
+        let Some(hold) = self.hold.take() else {
+            return;
+        };
+        self.last_hold = Some((hold.started_at, now));
+        self.fit = Some(
+            fit_creep_law(&hold.recorder.holds(), CreepFitOptions::default())
+                .map_err(|e| e.to_string()),
+        );
+    }
+
+    /// The fitted law, if the last hold test gave one.
+    pub fn fitted(&self) -> Option<&CreepFit> {
+        self.fit.as_ref().and_then(|f| f.as_ref().ok())
+    }
+
+    /// The calibration to save: the threshold in force (how it was chosen) and the creep
+    /// fit (none: no compensation), dated `unix_s`.
+    pub fn calibration(&self, unix_s: u64) -> Calibration {
+        let creep = match self.fitted() {
+            Some(fit) => CreepCalibration {
+                coefficient: fit.law.coefficient,
+                time_constant_s: fit.law.time_constant_s,
+                fitted_from: CreepFitSource::Levels,
+                residual_rms: fit.residual_rms,
+                hold_s: fit.span_s,
+                taxels: Vec::new(),
+            },
+            None => CreepCalibration::default(),
+        };
+        Calibration {
+            created: rfc3339_utc(unix_s),
+            threshold: ThresholdCalibration {
+                level: self
+                    .threshold
+                    .unwrap_or(ThresholdCalibration::default().level),
+                method: if self.otsu_applied {
+                    ThresholdMethod::Otsu
+                } else {
+                    ThresholdMethod::Fixed
+                },
+                plateau: None,
+            },
+            creep,
+            ..Calibration::default()
+        }
+    }
+}

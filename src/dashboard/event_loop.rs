@@ -1,0 +1,235 @@
+//! The event loop: an input thread (crossterm events), the telemetry receiver and a render
+//! tick in one crossbeam `select!`. Every record is applied as it comes; the screen is
+//! drawn on the tick — at most 30 times a second — and only when something changed, so
+//! of a burst of frames only the latest is drawn. Nothing here blocks on the loop: the
+//! telemetry bus drops the oldest records for a dashboard that falls behind, and the
+//! status line shows how many.
+//!
+//! The terminal goes into raw mode on the alternate screen through `ratatui::try_init`,
+//! whose panic hook restores it before the panic is reported; the normal and the error
+//! paths restore it with `ratatui::restore`.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use crossbeam_channel::{Receiver, never, select, tick, unbounded};
+use crossterm::event::{self, Event, KeyEventKind};
+use ratatui::DefaultTerminal;
+
+use super::app::{App, Effect};
+use super::view::draw;
+use crate::runtime::live::LiveHandle;
+use crate::runtime::{LoopCommand, Telemetry, TelemetrySubscriber};
+
+/// The fastest redraw: 30 frames per second.
+pub const FRAME_PERIOD: Duration = Duration::from_millis(33);
+/// How often the input thread looks whether it should end.
+const INPUT_POLL: Duration = Duration::from_millis(50);
+
+/// Starts (`true`) or stops recording; answers what it did (e.g. the file) or why not.
+/// The CLI wires it to the recorder.
+pub type RecordToggle = Box<dyn FnMut(bool) -> Result<String, String>>;
+
+/// Why the dashboard ended with an error.
+#[derive(Debug, thiserror::Error)]
+pub enum DashboardError {
+    #[error("terminal: {0}")]
+    Terminal(#[from] std::io::Error),
+    #[error("keyboard input: {0}")]
+    Input(String),
+    #[error("the simulation: {0}")]
+    Loop(String),
+}
+
+/// The loop being watched.
+struct Watched<'a> {
+    handle: &'a LiveHandle,
+    telemetry: &'a TelemetrySubscriber<Telemetry>,
+}
+
+/// Run the dashboard on a live loop until the user quits; the loop is told to quit and
+/// waited for. The terminal is restored whatever happens.
+pub fn run_live(
+    app: App,
+    handle: LiveHandle,
+    telemetry: TelemetrySubscriber<Telemetry>,
+    recorder: Option<RecordToggle>,
+) -> Result<(), DashboardError> {
+    let watched = Watched {
+        handle: &handle,
+        telemetry: &telemetry,
+    };
+    let result = with_terminal(|terminal| run(terminal, app, Some(watched), recorder));
+    handle.send(LoopCommand::Quit);
+    let ended = handle.wait().map(|_| ()).map_err(DashboardError::Loop);
+    result.and(ended)
+}
+
+/// Run the dashboard's replay view over `records` (sorted by time) until the user quits.
+pub fn run_replay(records: Vec<Telemetry>) -> Result<(), DashboardError> {
+    with_terminal(|terminal| run(terminal, App::replay(records), None, None))
+}
+
+fn with_terminal(
+    body: impl FnOnce(&mut DefaultTerminal) -> Result<(), DashboardError>,
+) -> Result<(), DashboardError> {
+    let mut terminal = ratatui::try_init()?;
+    let result = body(&mut terminal);
+    ratatui::try_restore()?;
+    result
+}
+
+/// The input thread: crossterm events until told to stop (or the loop has gone).
+type InputThread = (Receiver<Result<Event, String>>, JoinHandle<()>);
+
+fn spawn_input(stop: Arc<AtomicBool>) -> Result<InputThread, DashboardError> {
+    let (tx, rx) = unbounded();
+    let body = move || {
+        while !stop.load(Ordering::Relaxed) {
+            let next = match event::poll(INPUT_POLL) {
+                Ok(false) => continue,
+                Ok(true) => event::read().map_err(|e| e.to_string()),
+                Err(e) => Err(e.to_string()),
+            };
+            let failed = next.is_err();
+            if tx.send(next).is_err() || failed {
+                return;
+            }
+        }
+    };
+    let join = std::thread::Builder::new()
+        .name("dashboard-input".into())
+        .spawn(body)
+        .map_err(|e| DashboardError::Input(format!("cannot start the input thread: {e}")))?;
+    Ok((rx, join))
+}
+
+fn run(
+    terminal: &mut DefaultTerminal,
+    mut app: App,
+    watched: Option<Watched>,
+    mut recorder: Option<RecordToggle>,
+) -> Result<(), DashboardError> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let (input, input_thread) = spawn_input(stop.clone())?;
+    let result = select_loop(terminal, &mut app, watched.as_ref(), &mut recorder, &input);
+    stop.store(true, Ordering::Relaxed);
+    let _ = input_thread.join();
+    result
+}
+
+fn select_loop(
+    terminal: &mut DefaultTerminal,
+    app: &mut App,
+    watched: Option<&Watched>,
+    recorder: &mut Option<RecordToggle>,
+    input: &Receiver<Result<Event, String>>,
+) -> Result<(), DashboardError> {
+    let mut telemetry = watched.map_or_else(never, |w| w.telemetry.receiver.clone());
+    let ticks = tick(FRAME_PERIOD);
+    let mut dirty = true;
+    let mut last_tick = Instant::now();
+    loop {
+        select! {
+            recv(input) -> event => {
+                match event.map_err(|_| DashboardError::Input("the input thread ended".into()))? {
+                    Ok(Event::Key(key)) if key.kind != KeyEventKind::Release => {
+                        let effects = app.handle_key(key);
+                        if carry_out(app, effects, watched, recorder) {
+                            return Ok(());
+                        }
+                    }
+                    Ok(_) => {}
+                    Err(why) => return Err(DashboardError::Input(why)),
+                }
+                dirty = true;
+            }
+            recv(telemetry) -> record => {
+                match record {
+                    Ok(record) => {
+                        app.apply(record);
+                        // Apply what else is waiting now; the screen shows the latest.
+                        for record in telemetry.try_iter().take(10_000) {
+                            app.apply(record);
+                        }
+                    }
+                    Err(_) => {
+                        app.message = Some("the loop has ended; q quits".into());
+                        telemetry = never();
+                    }
+                }
+                dirty = true;
+            }
+            recv(ticks) -> _ => {
+                let now = Instant::now();
+                dirty |= on_tick(app, watched, now - last_tick);
+                last_tick = now;
+                if dirty {
+                    terminal.draw(|frame| draw(frame, app))?;
+                    dirty = false;
+                }
+            }
+        }
+    }
+}
+
+/// The tick's bookkeeping: refusals, the dropped count, replay playback. Whether anything
+/// changed.
+fn on_tick(app: &mut App, watched: Option<&Watched>, wall: Duration) -> bool {
+    let mut changed = false;
+    if let Some(w) = watched {
+        if let Some(last) = w.handle.refusals().pop() {
+            app.message = Some(last);
+            changed = true;
+        }
+        let dropped = w.telemetry.dropped();
+        changed |= dropped != app.telemetry_dropped;
+        app.telemetry_dropped = dropped;
+    }
+    if let Some(replay) = &mut app.replay {
+        changed |= replay.advance(wall.as_secs_f64());
+    }
+    changed
+}
+
+/// Carry out the app's effects; whether to quit.
+fn carry_out(
+    app: &mut App,
+    effects: Vec<Effect>,
+    watched: Option<&Watched>,
+    recorder: &mut Option<RecordToggle>,
+) -> bool {
+    for effect in effects {
+        match effect {
+            Effect::Send(command) => {
+                if let Some(w) = watched
+                    && !w.handle.send(command)
+                {
+                    app.message = Some("the loop has ended: the command was not sent".into());
+                }
+            }
+            Effect::Record(on) => match recorder {
+                Some(toggle) => {
+                    let result = toggle(on);
+                    app.recording_result(on, result);
+                }
+                None => app.message = Some("recording is unavailable".into()),
+            },
+            Effect::SaveCalibration(calibration) => {
+                let path = app.calibration_path.clone();
+                let result = calibration
+                    .to_toml()
+                    .map_err(|e| e.to_string())
+                    .and_then(|text| {
+                        std::fs::write(&path, text).map_err(|e| format!("{path}: {e}"))
+                    })
+                    .map(|()| path);
+                app.calibration.saved = Some(result);
+            }
+            Effect::Quit => return true,
+        }
+    }
+    false
+}

@@ -1,0 +1,146 @@
+//! The tactile image as half-block cells: each terminal cell shows two taxel rows, the
+//! upper as the foreground of `▀` and the lower as its background, so the 44×44 array
+//! fills 44 columns × 22 rows.
+//!
+//! Two images: [`raw_colours`], the raw levels through a heat ramp (black → purple → red →
+//! orange → pale yellow); [`contact_colours`], the thresholded image with the pose stage's
+//! centroid, principal axis and Hough edge lines drawn over it.
+
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::style::Color;
+use ratatui::widgets::Widget;
+
+use crate::runtime::stream::{FrameRecord, PoseSummary};
+use crate::tactile::image::PAD_PITCH_MM as PITCH_MM;
+
+/// Colours of the thresholded image and its overlays.
+pub const OFF: Color = Color::Rgb(28, 28, 36);
+pub const ON: Color = Color::Rgb(200, 200, 200);
+pub const CENTROID: Color = Color::Rgb(255, 40, 40);
+pub const AXIS: Color = Color::Rgb(255, 220, 0);
+pub const EDGE: Color = Color::Rgb(0, 200, 255);
+
+/// The heat ramp's stops (level, colour), levels 0–255.
+const RAMP: [(f64, [f64; 3]); 5] = [
+    (0.0, [0.0, 0.0, 4.0]),
+    (64.0, [87.0, 16.0, 110.0]),
+    (128.0, [188.0, 55.0, 84.0]),
+    (192.0, [249.0, 142.0, 9.0]),
+    (255.0, [252.0, 255.0, 164.0]),
+];
+
+/// The colour of a raw level: linear between the ramp's stops.
+pub fn level_colour(level: u8) -> Color {
+    let l = f64::from(level);
+    let i = RAMP
+        .iter()
+        .rposition(|(at, _)| *at <= l)
+        .unwrap_or(0)
+        .min(RAMP.len() - 2);
+    let ((a, ca), (b, cb)) = (RAMP[i], RAMP[i + 1]);
+    let f = (l - a) / (b - a);
+    let mix = |k: usize| (ca[k] + f * (cb[k] - ca[k])).round() as u8;
+    Color::Rgb(mix(0), mix(1), mix(2))
+}
+
+/// A taxel image: a colour per taxel, row-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaxelImage {
+    pub rows: usize,
+    pub cols: usize,
+    pub colours: Vec<Color>,
+}
+
+/// The raw levels as heat colours; `None` for a frame without raw levels.
+pub fn raw_colours(frame: &FrameRecord) -> Option<TaxelImage> {
+    let raw = frame.raw.as_ref()?;
+    Some(TaxelImage {
+        rows: usize::from(frame.rows),
+        cols: usize::from(frame.cols),
+        colours: raw.iter().map(|&l| level_colour(l)).collect(),
+    })
+}
+
+/// The thresholded image with the pose drawn over it: the Hough lines, then the axis, then
+/// the centroid on top.
+pub fn contact_colours(frame: &FrameRecord, pose: Option<&PoseSummary>) -> TaxelImage {
+    let (rows, cols) = (usize::from(frame.rows), usize::from(frame.cols));
+    let mut colours: Vec<Color> = (0..rows * cols)
+        .map(|k| {
+            if frame.bits.get(k) == Some(&1) {
+                ON
+            } else {
+                OFF
+            }
+        })
+        .collect();
+    if let Some(pose) = pose {
+        let mut paint = |x: f64, y: f64, colour| {
+            if let Some(k) = taxel_at(x, y, rows, cols) {
+                colours[k] = colour;
+            }
+        };
+        let reach = rows.max(cols) as f64 * PITCH_MM * 1.5;
+        for line in &pose.lines {
+            let (s, c) = line.theta_rad.sin_cos();
+            let foot = [line.rho_mm * c, line.rho_mm * s];
+            trace(foot, [-s, c], reach, &mut |x, y| paint(x, y, EDGE));
+        }
+        let (s, c) = pose.angle_rad.sin_cos();
+        trace(pose.centre_mm, [c, s], reach, &mut |x, y| paint(x, y, AXIS));
+        paint(pose.centre_mm[0], pose.centre_mm[1], CENTROID);
+    }
+    TaxelImage {
+        rows,
+        cols,
+        colours,
+    }
+}
+
+/// Points every quarter taxel along the line through `p` with direction `dir`, out to
+/// `reach` mm either side.
+fn trace(p: [f64; 2], dir: [f64; 2], reach: f64, visit: &mut impl FnMut(f64, f64)) {
+    let step = PITCH_MM / 4.0;
+    let n = (reach / step).ceil() as i64;
+    for i in -n..=n {
+        let t = i as f64 * step;
+        visit(p[0] + t * dir[0], p[1] + t * dir[1]);
+    }
+}
+
+/// The row-major index of the taxel containing pad point (x, y) mm, if on the pad.
+fn taxel_at(x: f64, y: f64, rows: usize, cols: usize) -> Option<usize> {
+    let (c, r) = ((x / PITCH_MM).floor(), (y / PITCH_MM).floor());
+    (c >= 0.0 && r >= 0.0 && (c as usize) < cols && (r as usize) < rows)
+        .then(|| r as usize * cols + c as usize)
+}
+
+/// The half-block widget of a [`TaxelImage`].
+pub struct HeatMap<'a> {
+    pub image: &'a TaxelImage,
+}
+
+impl Widget for HeatMap<'_> {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let img = self.image;
+        for cell_row in 0..img.rows.div_ceil(2) {
+            for col in 0..img.cols {
+                let (x, y) = (area.x + col as u16, area.y + cell_row as u16);
+                if col as u16 >= area.width || cell_row as u16 >= area.height {
+                    continue;
+                }
+                let at = |r: usize| img.colours.get(r * img.cols + col).copied();
+                let upper = at(2 * cell_row).unwrap_or(Color::Reset);
+                let lower = if 2 * cell_row + 1 < img.rows {
+                    at(2 * cell_row + 1).unwrap_or(Color::Reset)
+                } else {
+                    Color::Reset
+                };
+                if let Some(cell) = buf.cell_mut((x, y)) {
+                    cell.set_symbol("▀").set_fg(upper).set_bg(lower);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,131 @@
+//! What the loop looks like to the dashboard: the latest record of each kind, and the
+//! histories the plots need, with every telemetry record applied in order.
+
+use std::collections::VecDeque;
+
+use crate::runtime::Telemetry;
+use crate::runtime::stream::{
+    CycleRecord, FrameRecord, PlanRecord, PoseRecord, StatusRecord, StoppedRecord, TruthRecord,
+};
+
+/// Seconds of history kept for the time-history charts (their widest window).
+pub const HISTORY_S: f64 = 600.0;
+/// Seconds between the peg outlines kept for the top-down view, and how many are kept.
+pub const OUTLINE_INTERVAL_S: f64 = 1.0;
+pub const OUTLINES_KEPT: usize = 12;
+/// The contact path keeps a point when the contact has moved this far (mm).
+pub const PATH_STEP_MM: f64 = 0.2;
+
+/// One control cycle's states, for the charts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HistoryPoint {
+    pub t: f64,
+    pub phi: f64,
+    pub d: f64,
+    pub theta: f64,
+    pub saturated: bool,
+}
+
+/// The loop as the records so far describe it.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LoopPicture {
+    pub frame: Option<FrameRecord>,
+    pub pose: Option<PoseRecord>,
+    pub cycle: Option<CycleRecord>,
+    pub plan: Option<PlanRecord>,
+    pub truth: Option<TruthRecord>,
+    pub status: Option<StatusRecord>,
+    /// The stop, while the loop is stopped (cleared when it runs again).
+    pub stopped: Option<StoppedRecord>,
+    pub history: VecDeque<HistoryPoint>,
+    /// The contact's path (the arm's tip), thinned to [`PATH_STEP_MM`].
+    pub contact_path: Vec<[f64; 2]>,
+    /// The true peg outline every [`OUTLINE_INTERVAL_S`], the latest [`OUTLINES_KEPT`].
+    pub outlines: VecDeque<(f64, Vec<[f64; 2]>)>,
+    /// Records applied, and frames among them.
+    pub records: u64,
+    pub frames: u64,
+    /// The latest record's time (s).
+    pub now: f64,
+}
+
+impl LoopPicture {
+    /// Apply one record.
+    pub fn apply(&mut self, record: Telemetry) {
+        self.records += 1;
+        self.now = self.now.max(record.time());
+        match record {
+            Telemetry::Frame(r) => {
+                self.frames += 1;
+                self.frame = Some(r);
+            }
+            Telemetry::Pose(r) => self.pose = Some(r),
+            Telemetry::Cycle(r) => self.apply_cycle(r),
+            Telemetry::Plan(r) => self.plan = Some(r),
+            Telemetry::Truth(r) => self.apply_truth(r),
+            Telemetry::Status(r) => self.status = Some(r),
+            Telemetry::Stopped(r) => self.stopped = Some(r),
+        }
+    }
+
+    fn apply_cycle(&mut self, r: CycleRecord) {
+        if self.stopped.as_ref().is_some_and(|s| r.t > s.t) {
+            self.stopped = None;
+        }
+        self.history.push_back(HistoryPoint {
+            t: r.t,
+            phi: r.phi,
+            d: r.d,
+            theta: r.theta,
+            saturated: r.saturated,
+        });
+        while self.history.front().is_some_and(|p| r.t - p.t > HISTORY_S) {
+            self.history.pop_front();
+        }
+        let moved = self
+            .contact_path
+            .last()
+            .is_none_or(|p| (p[0] - r.tip[0]).hypot(p[1] - r.tip[1]) >= PATH_STEP_MM);
+        if moved {
+            self.contact_path.push(r.tip);
+        }
+        self.cycle = Some(r);
+    }
+
+    fn apply_truth(&mut self, r: TruthRecord) {
+        let due = self
+            .outlines
+            .back()
+            .is_none_or(|(t, _)| r.t - t >= OUTLINE_INTERVAL_S);
+        if due {
+            self.outlines.push_back((r.t, r.outline.clone()));
+            if self.outlines.len() > OUTLINES_KEPT {
+                self.outlines.pop_front();
+            }
+        }
+        self.truth = Some(r);
+    }
+
+    /// The loop's state in a word: stopped (why), paused, running, or waiting for data.
+    pub fn run_state(&self) -> String {
+        if let Some(s) = &self.stopped {
+            return format!("STOPPED: {}", stop_words(&s.reason));
+        }
+        match &self.status {
+            Some(s) if s.paused => "paused".into(),
+            Some(_) => "running".into(),
+            None => "waiting for the loop".into(),
+        }
+    }
+}
+
+/// A stop reason as words (its JSON form without the quotes and braces).
+pub fn stop_words(reason: &crate::runtime::StopReason) -> String {
+    let text = serde_json::to_string(reason).unwrap_or_default();
+    text.chars()
+        .filter(|c| !matches!(c, '"' | '{' | '}'))
+        .collect::<String>()
+        .replace(',', ", ")
+        .replace(':', ": ")
+        .replacen("reason: ", "", 1)
+}

@@ -1,0 +1,86 @@
+//! The top-down view of the pad: its outline, the planned arcs (each step's peg-centre
+//! path), the contact's path, the peg's outline at intervals (faint) and now (bright), and
+//! the target pose (a cross with its axis). Pad row 0 is at the top, as in the heat maps.
+
+use ratatui::style::Color;
+use ratatui::symbols::Marker;
+use ratatui::widgets::Block;
+use ratatui::widgets::canvas::{Canvas, Context, Line as CanvasLine, Points};
+
+use super::app::App;
+use crate::tactile::image::PAD_SIZE_MM;
+
+/// The view's extent beyond the pad (mm): the peg protrudes 10 mm each side.
+const MARGIN_MM: f64 = 24.0;
+
+/// A pad point on the canvas (y flipped so that row 0 is at the top).
+fn at(p: [f64; 2]) -> (f64, f64) {
+    (p[0], -p[1])
+}
+
+fn segment(ctx: &mut Context, a: [f64; 2], b: [f64; 2], color: Color) {
+    let ((x1, y1), (x2, y2)) = (at(a), at(b));
+    ctx.draw(&CanvasLine {
+        x1,
+        y1,
+        x2,
+        y2,
+        color,
+    });
+}
+
+fn polyline(ctx: &mut Context, points: &[[f64; 2]], closed: bool, color: Color) {
+    for w in points.windows(2) {
+        segment(ctx, w[0], w[1], color);
+    }
+    if closed && let (Some(first), Some(last)) = (points.first(), points.last()) {
+        segment(ctx, *last, *first, color);
+    }
+}
+
+/// The view's canvas.
+pub fn top_down(app: &App) -> Canvas<'_, impl Fn(&mut Context<'_>) + '_> {
+    let side = PAD_SIZE_MM;
+    Canvas::default()
+        .block(
+            Block::bordered()
+                .title(" top-down: pad, plan (blue), contact path (green), peg, target (magenta) "),
+        )
+        .marker(Marker::Braille)
+        .x_bounds([-MARGIN_MM, side + MARGIN_MM])
+        .y_bounds([-(side + MARGIN_MM), MARGIN_MM])
+        .paint(move |ctx| {
+            let shown = app.shown();
+            let pad = [[0.0, 0.0], [side, 0.0], [side, side], [0.0, side]];
+            polyline(ctx, &pad, true, Color::DarkGray);
+            if let Some(plan) = &shown.plan {
+                for step in &plan.steps {
+                    polyline(ctx, &step.path, false, Color::Blue);
+                }
+            }
+            for (_, outline) in &shown.outlines {
+                polyline(ctx, outline, true, Color::Rgb(90, 90, 90));
+            }
+            if let Some(truth) = &shown.truth {
+                polyline(ctx, &truth.outline, true, Color::White);
+            }
+            let path: Vec<(f64, f64)> = shown.contact_path.iter().map(|p| at(*p)).collect();
+            ctx.draw(&Points {
+                coords: &path,
+                color: Color::Green,
+            });
+            if let Some(t) = app.target() {
+                let (s, c) = t[2].sin_cos();
+                let half = 8.0;
+                let a = [t[0] - half * c, t[1] - half * s];
+                let b = [t[0] + half * c, t[1] + half * s];
+                segment(ctx, a, b, Color::Magenta);
+                segment(
+                    ctx,
+                    [t[0] + 1.5 * s, t[1] - 1.5 * c],
+                    [t[0] - 1.5 * s, t[1] + 1.5 * c],
+                    Color::Magenta,
+                );
+            }
+        })
+}
