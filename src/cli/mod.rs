@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 pub mod arm;
 pub mod calibrate;
 mod contact_file;
+pub mod dashboard;
 pub mod decode;
 pub mod emulate;
 pub mod locus;
@@ -35,11 +36,14 @@ pub const EXIT_BAD_INPUT: u8 = 2;
 /// Units at the command line: millimetres and degrees. Every computing subcommand takes
 /// `--json` and then prints one JSON document on stdout and nothing else there.
 /// Exit status: 0 on success, 2 on invalid input (a clear message says which input and why).
+///
+/// With no subcommand, `reorient` opens the terminal dashboard on the simulated in-grasp
+/// peg performing a reorientation (`reorient dashboard --help` lists its keys).
 #[derive(Debug, Parser)]
 #[command(name = "reorient", version, about, long_about)]
 pub struct Cli {
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -59,12 +63,17 @@ pub enum Command {
     Scan(scan::ScanArgs),
     Run(run::RunArgs),
     Calibrate(calibrate::CalibrateArgs),
+    Dashboard(dashboard::DashboardArgs),
 }
 
-/// Run the chosen subcommand; the process's exit status.
+/// Run the chosen subcommand (the dashboard when none is given); the process's exit status.
 pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
     let done = |result: anyhow::Result<()>| result.map(|()| ExitCode::SUCCESS);
-    done(match cli.command {
+    let Some(command) = cli.command else {
+        return done(dashboard::run(dashboard::DashboardArgs::default()));
+    };
+    done(match command {
+        Command::Dashboard(args) => dashboard::run(args),
         Command::Locus(args) => locus::run(&args),
         Command::Emulate(args) => emulate::run(args),
         Command::Decode(args) => decode::run(args),
