@@ -1,0 +1,50 @@
+//! One full render of the dashboard's live view (160×48 cells, on ratatui's TestBackend)
+//! after 2 s of a seeded tactile simulation: heat maps, states, charts of 200 cycles,
+//! top-down view, status and footer.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+
+use reorient::dashboard::{App, draw};
+use reorient::plan::{Pose, Strategy};
+use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
+use reorient::scan::sim::SimConfig;
+use reorient_sensor::protocol::FrameMode;
+
+fn live_app() -> App {
+    let mut config = PegSimConfig {
+        sensing: Sensing::Tactile(SimConfig::seeded(3)),
+        frame_mode: FrameMode::Raw,
+        ..PegSimConfig::default()
+    };
+    config.reorient.strategy = Strategy::OneStep;
+    config.target = Pose::new(config.start.position.x + 10.0, config.start.position.y, 0.0);
+    let mut sim = PegSim::new(config).expect("the simulation starts");
+    let telemetry = sim.telemetry.subscribe(1 << 20);
+    for _ in 0..200 {
+        if sim.cycle().is_some() {
+            break;
+        }
+    }
+    let mut app = App::live(false, "calibration.toml");
+    for record in telemetry.receiver.try_iter() {
+        app.apply(record);
+    }
+    app
+}
+
+fn render(c: &mut Criterion) {
+    let app = live_app();
+    let mut terminal = Terminal::new(TestBackend::new(160, 48)).expect("a test terminal");
+    c.bench_function("dashboard live view, one full render 160x48", |b| {
+        b.iter(|| {
+            // A cleared buffer each time, so every cell is drawn and diffed.
+            terminal.clear().expect("clear");
+            terminal.draw(|f| draw(f, &app)).expect("draw");
+        })
+    });
+}
+
+criterion_group!(benches, render);
+criterion_main!(benches);
