@@ -2,7 +2,10 @@
 # The CPU the dashboard uses beside the loop's own: run the release `reorient dashboard`
 # in a tmux terminal for DURATION seconds (default 30) and read each thread's user+system
 # time from /proc/PID/task/*/stat. The simulation runs on the thread `reorient-sim`; the
-# dashboard is the main thread (event loop and drawing) and its input thread.
+# dashboard is the main thread (event loop and drawing) and its input thread. A second
+# after the start it presses space (pause): the arm holds and the loop goes on scanning,
+# estimating and publishing at 100 frames/s, so both sides work all the time (a finished
+# or unplannable run would leave the loop idle).
 #   scripts/dashboard_cpu.sh [DURATION] [extra dashboard flags...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,6 +18,7 @@ tmux -L "$sock" -f /dev/null new-session -d -s cpu -x 160 -y 48 \
 trap 'tmux -L "$sock" kill-server 2>/dev/null || true' EXIT
 sleep 1
 pid=$(pgrep -n -f "target/release/reorient dashboard")
+tmux -L "$sock" send-keys -t cpu Space
 sleep "$duration"
 tick=$(getconf CLK_TCK)
 for task in /proc/"$pid"/task/*; do
