@@ -103,14 +103,12 @@ fn states_panel(screen: &str) -> String {
 fn the_dashboard_runs_in_a_terminal_and_restores_it() {
     let dir = tempfile::tempdir().unwrap();
     let bin = env!("CARGO_BIN_EXE_reorient");
-    // A 10 mm push along the peg's axis at a quarter of real time: about 8 s of motion.
-    let command = format!(
-        "{bin} dashboard --strategy one-step --target 37.9,27.94,0 --speed 0.25; echo EXIT=$?; stty -a; sleep 600"
-    );
+    // The default reorientation (the seeded target) at a quarter of real time.
+    let command = format!("{bin} dashboard --speed 0.25; echo EXIT=$?; stty -a; sleep 600");
     let tmux = Tmux::start(dir.path(), &command);
 
     let first = tmux.wait_for("live view with a control cycle", |s| {
-        s.contains(" states ") && s.contains("segment 1/1")
+        s.contains(" states ") && s.contains("segment ") && s.contains("φ ")
     });
     assert_eq!(
         tmux.display("#{alternate_on}"),

@@ -167,3 +167,20 @@ fn bad_input_is_refused_with_the_reason() {
         fails_with(&args, needle);
     }
 }
+
+#[test]
+fn without_a_target_the_seed_picks_one_and_the_same_seed_repeats_the_run() {
+    let a = reorient(&["run", "--headless", "--json", "--seed", "2"]);
+    let b = reorient(&["run", "--headless", "--json", "--seed", "2"]);
+    assert_eq!(
+        a.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&a.stderr)
+    );
+    assert_eq!(a.stdout, b.stdout, "same seed, same run");
+    let (json, _) = summary(&["run", "--headless", "--json", "--seed", "2"]);
+    assert_eq!(json["reached"], true, "{json}");
+    let c = reorient(&["run", "--headless", "--json", "--seed", "3"]);
+    assert_ne!(a.stdout, c.stdout, "another seed, another target");
+}

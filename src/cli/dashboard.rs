@@ -6,6 +6,7 @@ use clap::Args;
 use reorient::dashboard::{App, keys, run_live};
 use reorient::runtime::live::{AfterStop, Pace, spawn};
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
+use reorient::runtime::targets::seeded_target;
 use reorient::scan::sim::SimConfig;
 use reorient_sensor::protocol::FrameMode;
 
@@ -16,8 +17,8 @@ use super::plan::StrategyArg;
 ///
 /// The ¼" × 3" peg is held across the 55.88 mm pad; the simulated 44×44 array (creep and
 /// noise on) renders it at 100 frames/s with raw levels; the pose estimator, the
-/// curvilinear controller and the arm reorient it to the default target by tangent arcs,
-/// in real time. The dashboard shows the raw levels and the contact image with the pose,
+/// curvilinear controller and the arm reorient it by tangent arcs to a reachable target
+/// picked with the seed, in real time. The dashboard shows the raw levels and the contact image with the pose,
 /// the states, their time histories, a top-down view and the loop's health; it calibrates
 /// the threshold and the creep, and commands the loop. It needs a terminal of at least
 /// 120×40 cells. After the target is reached the loop waits for a new one (t or the arrow
@@ -28,13 +29,14 @@ pub struct DashboardArgs {
     /// Simulated seconds per wall-clock second.
     #[arg(long, default_value_t = 1.0)]
     pub speed: f64,
-    /// Seed of the simulated array's gain spread and read noise.
+    /// Seed of the simulated array's gain spread and read noise, and of the target.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// The calibration file the calibration view's `w` writes.
     #[arg(long, default_value = "calibration.toml")]
     pub calibration: String,
-    /// The first target X,Y,DEG (pad frame, mm, degrees); default the simulation's.
+    /// The first target X,Y,DEG (pad frame, mm, degrees); default a reachable one picked
+    /// with --seed.
     #[arg(long, allow_hyphen_values = true)]
     pub target: Option<String>,
     /// The planning strategy; default tangent arcs.
@@ -65,12 +67,13 @@ pub fn run(args: DashboardArgs) -> Result<()> {
         frame_mode: FrameMode::Raw,
         ..PegSimConfig::default()
     };
-    if let Some(text) = &args.target {
-        config.target = pose(text, "--target")?;
-    }
     if let Some(strategy) = args.strategy {
         config.reorient.strategy = strategy.into();
     }
+    config.target = match &args.target {
+        Some(text) => pose(text, "--target")?,
+        None => seeded_target(args.seed, &config).context("no target for the dashboard")?,
+    };
     let mut sim = PegSim::new(config).context("cannot start the simulation")?;
     let telemetry = sim.telemetry.subscribe(TELEMETRY_CAPACITY);
     let handle = spawn(

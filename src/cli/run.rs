@@ -10,6 +10,7 @@ use reorient::runtime::peg_sim::{PegSim, PegSimConfig, RunSummary, Sensing};
 use reorient::runtime::reorient::GainDesign;
 use reorient::runtime::settings::RunSettings;
 use reorient::runtime::table_sim::{TablePath, TableSimConfig, run_table_experiment};
+use reorient::runtime::targets::seeded_target;
 use reorient::scan::sim::SimConfig;
 use serde::Serialize;
 
@@ -43,7 +44,7 @@ use super::plan::StrategyArg;
 ///
 /// Examples:
 ///   reorient run --headless --target 30,28,0 --strategy one-step
-///   reorient run --headless --json --seed 3
+///   reorient run --headless --json --seed 3          (the seed picks the target)
 ///   reorient run --headless --scenario table --path arc:300 --gains -10,-0.1,-0.001
 #[derive(Debug, Args)]
 #[command(verbatim_doc_comment)]
@@ -58,7 +59,9 @@ pub struct RunArgs {
     /// The motion-control board: `sim` (the simulated LM628 board).
     #[arg(long, value_enum, default_value_t = BoardArg::Sim)]
     pub board: BoardArg,
-    /// Target pose X,Y,DEG (peg scenario).
+    /// Target pose X,Y,DEG (peg scenario). Without it (and without one in --config) the
+    /// seed picks a target the pad allows: a rotation of 10°–45° and a displacement of up
+    /// to 10 mm that the planner can reach (in this geometry, 10°–21°; docs/runtime.md).
     #[arg(long, value_name = "X,Y,DEG", allow_hyphen_values = true)]
     pub target: Option<String>,
     /// The planning strategy (peg scenario).
@@ -70,7 +73,8 @@ pub struct RunArgs {
     /// A TOML settings file (docs/runtime.md, "Settings file").
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Seed of the sensor's gain spread and noise.
+    /// Seed of the sensor's gain spread and noise, and of the target when none is given
+    /// (default 0).
     #[arg(long, value_name = "N")]
     pub seed: Option<u64>,
     /// The table scenario's path: `line`, or `arc:RHO` (radius in mm).
@@ -148,8 +152,12 @@ pub fn peg_config(args: &RunArgs) -> anyhow::Result<PegSimConfig> {
         SensorArg::Sim => Sensing::Tactile(SimConfig::seeded(seed)),
         SensorArg::Ideal => Sensing::Ideal,
     };
-    if let Some(text) = &args.target {
-        config.target = pose(text, "--target")?;
+    match (&args.target, &settings.target) {
+        (Some(text), _) => config.target = pose(text, "--target")?,
+        (None, Some(_)) => {}
+        // No target anywhere: the seed picks one the pad allows (a rotation of 10°–45°
+        // and a displacement of up to 10 mm that the planner can reach).
+        (None, None) => config.target = seeded_target(seed, &config)?,
     }
     if let Some(s) = args.strategy {
         config.reorient.strategy = s.into();

@@ -119,13 +119,24 @@ impl LoopPicture {
     }
 }
 
-/// A stop reason as words (its JSON form without the quotes and braces).
+/// A stop reason as words: its kind, then its fields (numbers to two decimals).
 pub fn stop_words(reason: &crate::runtime::StopReason) -> String {
-    let text = serde_json::to_string(reason).unwrap_or_default();
-    text.chars()
-        .filter(|c| !matches!(c, '"' | '{' | '}'))
-        .collect::<String>()
-        .replace(',', ", ")
-        .replace(':', ": ")
-        .replacen("reason: ", "", 1)
+    let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(reason) else {
+        return format!("{reason:?}");
+    };
+    // The kind first (the map is sorted by key), then the fields.
+    let kind = fields
+        .get("reason")
+        .and_then(|v| v.as_str())
+        .unwrap_or("stopped");
+    let mut words = vec![kind.to_owned()];
+    for (key, value) in fields.iter().filter(|(k, _)| *k != "reason") {
+        let value = match value {
+            serde_json::Value::Number(n) => n.as_f64().map_or(n.to_string(), |x| format!("{x:.2}")),
+            serde_json::Value::String(s) => s.clone(),
+            other => other.to_string(),
+        };
+        words.push(format!("{key} {value}"));
+    }
+    words.join(", ")
 }

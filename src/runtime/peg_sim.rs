@@ -17,16 +17,15 @@ use serde::Serialize;
 use std::sync::{Arc, Mutex};
 
 use super::arm_rig::ArmRig;
+use super::observe::{HeadingTracker, peg_pose_from_tactile};
 use super::reorient::{Decision, PegObservation, ReorientConfig, Reorienter};
 use super::stream::{
     CycleRecord, FrameRecord, LoopCommand, PlanRecord, PoseRecord, StatusRecord, StoppedRecord,
-    Telemetry, TruthRecord, pose_array,
+    Telemetry, TruthRecord,
 };
 use super::supervisor::{Observations, StopReason, Supervisor, SupervisorConfig};
 use super::telemetry::TelemetryBus;
 use crate::arm::cartesian::CartesianConfig;
-use crate::control::estimate::Observation;
-use crate::mechanics::geometry::unit;
 use crate::plan::{Pose, wrap_angle};
 use crate::scan::clock::{Clock, VirtualClock};
 use crate::scan::sim::{SimConfig, SimScanner};
@@ -34,7 +33,7 @@ use crate::scan::{ScanEvent, ScanSettings, Scanner};
 use crate::tactile::calibration::onset::DEFAULT_TOUCHED_LEVEL;
 use crate::tactile::calibration::{CreepCompensator, CreepLaw};
 use crate::tactile::{ContactImage, PoseConfig, PoseEstimator};
-use crate::world::SlidingBody;
+use crate::world::net_push::NetPush;
 use crate::world::peg::InGraspPeg;
 use crate::world::{SlidingWorld, WorldError};
 use reorient_sensor::protocol::FrameMode;
@@ -69,6 +68,12 @@ pub struct PegSimConfig {
     /// default scenario), or raw levels with the bits thresholded from them — what the
     /// dashboard's heat map, histogram and creep hold test need.
     pub frame_mode: FrameMode,
+    /// How far (mm) the pusher may back off along the peg's axis before the V-notch lets
+    /// the end go: the servos move the tip by whole encoder counts (a revolute count is
+    /// about 0.1 mm at the tip), so over a physics step the tip can jitter backwards while
+    /// its net motion pushes. The world moves the peg only by net pushing motion; a net
+    /// separation beyond this is contact lost.
+    pub contact_slack_mm: f64,
 }
 
 impl Default for PegSimConfig {
@@ -77,14 +82,22 @@ impl Default for PegSimConfig {
         Self {
             peg: InGraspPeg::default(),
             start: Pose::new(0.5 * side, 0.5 * side, 0.0),
-            target: Pose::new(0.5 * side + 2.0, 0.5 * side - 1.0, 10f64.to_radians()),
+            // One that the pad allows (runtime::targets): 12° with the centre 5 mm in.
+            target: Pose::new(0.5 * side + 5.0, 0.5 * side - 1.0, 12f64.to_radians()),
             reorient: ReorientConfig::default(),
-            supervisor: SupervisorConfig::default(),
+            // Stop 0.1 inside issue 8's 1 mm and 1° (ReorientConfig's tolerances): the
+            // smooth stop carries the peg on a little after the check.
+            supervisor: SupervisorConfig {
+                position_tolerance_mm: 0.9,
+                angle_tolerance_deg: 0.9,
+                ..SupervisorConfig::default()
+            },
             control_dt: 0.01,
             physics_substeps: 5,
             cartesian: CartesianConfig::default(),
             sensing: Sensing::Ideal,
             frame_mode: FrameMode::Bits,
+            contact_slack_mm: 0.1,
         }
     }
 }
@@ -127,6 +140,132 @@ pub struct RunSummary {
     pub stop_reason: StopReason,
 }
 
+impl RunSummary {
+    /// The summary of a run that ended for `reason` with the peg at `pose`.
+    pub fn of_run(
+        reason: StopReason,
+        pose: &Pose,
+        target: &Pose,
+        duration_s: f64,
+        pushes: &PushCounts,
+    ) -> Self {
+        RunSummary {
+            reached: matches!(reason, StopReason::TargetReached { .. }),
+            final_error: FinalError {
+                x_mm: target.position.x - pose.position.x,
+                y_mm: target.position.y - pose.position.y,
+                angle_deg: wrap_angle(target.angle - pose.angle).to_degrees(),
+            },
+            duration_s,
+            max_abs_theta_deg: pushes.max_theta.to_degrees(),
+            saturated_fraction: if pushes.cycles > 0 {
+                pushes.saturated as f64 / pushes.cycles as f64
+            } else {
+                0.0
+            },
+            stop_reason: reason,
+        }
+    }
+}
+
+/// The pushes of a run, for its summary.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PushCounts {
+    pub cycles: u64,
+    pub saturated: u64,
+    /// The largest |θ| commanded (rad).
+    pub max_theta: f64,
+}
+
+impl PushCounts {
+    pub fn note(&mut self, command: &crate::control::Command) {
+        self.cycles += 1;
+        self.saturated += u64::from(command.saturated);
+        self.max_theta = self.max_theta.max(command.theta.abs());
+    }
+}
+
+/// Publishes each new plan of the sequencer once.
+#[derive(Debug, Clone, Default)]
+pub struct PlanPublisher {
+    published: Option<crate::plan::Plan>,
+}
+
+impl PlanPublisher {
+    pub fn publish_if_new(
+        &mut self,
+        reorienter: &Reorienter,
+        t: f64,
+        telemetry: &mut TelemetryBus<Telemetry>,
+    ) {
+        let Some((plan, _)) = reorienter.current_plan() else {
+            return;
+        };
+        if self.published.as_ref() != Some(plan) {
+            self.published = Some(plan.clone());
+            telemetry.publish(&Telemetry::Plan(PlanRecord::of_plan(t, plan)));
+        }
+    }
+}
+
+/// What an operator's command leaves the loop to do with its backends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CommandEffect {
+    Nothing,
+    /// Stop the arm (a pause or a stop).
+    StopAxes,
+    /// Send this comparator threshold to the scanner.
+    Threshold(u8),
+    /// Compensate the sensor's creep with this law, or stop (`None`).
+    CreepCompensation(Option<CreepLaw>),
+}
+
+/// Apply `command` to the sequencer, the supervisor and the pause flag: the part of an
+/// operator's command that is the same in every loop. Errors (a gain that is not finite,
+/// a target that is not finite) change nothing.
+pub fn obey_operator(
+    command: LoopCommand,
+    reorienter: &mut Reorienter,
+    supervisor: &mut Supervisor,
+    paused: &mut bool,
+) -> Result<CommandEffect, String> {
+    Ok(match command {
+        LoopCommand::Pause => {
+            *paused = true;
+            CommandEffect::StopAxes
+        }
+        LoopCommand::Resume => {
+            *paused = false;
+            CommandEffect::Nothing
+        }
+        LoopCommand::SetTarget(target) => {
+            if !(target.position.iter().all(|v| v.is_finite()) && target.angle.is_finite()) {
+                return Err("the target must be finite".into());
+            }
+            reorienter.set_target(target);
+            CommandEffect::Nothing
+        }
+        LoopCommand::SetStrategy(strategy) => {
+            reorienter.set_strategy(strategy);
+            CommandEffect::Nothing
+        }
+        LoopCommand::SetGains(gains) => {
+            reorienter.set_gains(gains)?;
+            CommandEffect::Nothing
+        }
+        LoopCommand::SetThreshold(level) => CommandEffect::Threshold(level),
+        LoopCommand::SetCreepCompensation(law) => CommandEffect::CreepCompensation(law),
+        LoopCommand::EmergencyStop => {
+            supervisor.stop(StopReason::EmergencyStop);
+            CommandEffect::StopAxes
+        }
+        LoopCommand::Quit => {
+            supervisor.stop(StopReason::OperatorQuit);
+            CommandEffect::StopAxes
+        }
+    })
+}
+
 /// Target minus final pose.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FinalError {
@@ -147,25 +286,27 @@ pub struct PegSim {
     pub telemetry: TelemetryBus<Telemetry>,
     /// The arm is held; the loop keeps observing.
     paused: bool,
-    /// The plan last published, to publish each new one once.
-    published_plan: Option<crate::plan::Plan>,
+    plans: PlanPublisher,
     last_status_at: Option<f64>,
     stop_published: bool,
     run_started_at: f64,
-    cycles: u64,
-    saturated: u64,
-    max_theta: f64,
-    last_heading: Option<(f64, f64)>,
+    pushes: PushCounts,
+    heading: HeadingTracker,
+    /// The pusher's motion not yet passed to the world.
+    pending: NetPush,
 }
 
 impl PegSim {
     pub fn new(config: PegSimConfig) -> Result<Self, SimError> {
         if !(config.control_dt.is_finite()
             && config.control_dt > 0.0
-            && config.physics_substeps > 0)
+            && config.physics_substeps > 0
+            && config.contact_slack_mm.is_finite()
+            && config.contact_slack_mm >= 0.0)
         {
             return Err(SimError::Config(
-                "the control period and substeps must be positive".into(),
+                "the control period and substeps must be positive, the contact slack finite and ≥ 0"
+                    .into(),
             ));
         }
         let world = SlidingWorld::new(config.peg, config.start)?;
@@ -188,14 +329,13 @@ impl PegSim {
             tactile,
             telemetry: TelemetryBus::new(),
             paused: false,
-            published_plan: None,
+            plans: PlanPublisher::default(),
             last_status_at: None,
             stop_published: false,
             run_started_at: 0.0,
-            cycles: 0,
-            saturated: 0,
-            max_theta: 0.0,
-            last_heading: None,
+            pushes: PushCounts::default(),
+            heading: HeadingTracker::default(),
+            pending: NetPush::default(),
         })
     }
 
@@ -247,38 +387,13 @@ impl PegSim {
                 let Ok(seen) = result else {
                     return Ok(None);
                 };
-                let to_centre = seen.centre_of_pressure - contact;
-                let mut axis = unit(seen.axis_angle);
-                if axis.dot(&to_centre) < 0.0 {
-                    axis = -axis;
-                }
-                let peg = self.config.peg;
-                let centre = contact - peg.contact_local().x * axis;
-                let pose = Pose {
-                    position: centre,
-                    angle: axis.y.atan2(axis.x),
-                };
-                (pose, to_centre.y.atan2(to_centre.x), seen.confidence)
+                let (pose, heading) = peg_pose_from_tactile(&self.config.peg, contact, &seen);
+                (pose, heading, seen.confidence)
             }
         };
         let now = self.now();
-        let rate = match self.last_heading {
-            Some((t, h)) if now > t => wrap_angle(heading - h) / (now - t),
-            _ => 0.0,
-        };
-        self.last_heading = Some((now, heading));
-        Ok(Some((
-            PegObservation {
-                pose,
-                estimator: Observation {
-                    contact,
-                    heading,
-                    heading_age: 0.0,
-                    heading_rate: rate,
-                },
-            },
-            confidence,
-        )))
+        let observation = self.heading.observe(pose, contact, heading, now, 0.0);
+        Ok(Some((observation, confidence)))
     }
 
     /// One control period; the reason to stop, if any.
@@ -332,7 +447,7 @@ impl PegSim {
         seen.target_error = Some((dp, da.to_degrees()));
         let decision = self.reorienter.update(&observation, dt);
         self.publish_plan_if_new();
-        match decision {
+        match decision.clone() {
             Decision::Finished { .. } => return self.supervise(&seen),
             Decision::NoPlan(message) => {
                 self.stop_axes();
@@ -341,42 +456,25 @@ impl PegSim {
             Decision::Push {
                 direction,
                 speed,
-                state,
                 command,
-                h,
-                segment,
-                segments,
+                ..
             } => {
-                self.cycles += 1;
-                self.saturated += u64::from(command.saturated);
-                self.max_theta = self.max_theta.max(command.theta.abs());
+                self.pushes.note(&command);
                 if let Err(e) = self.arm.drive(direction, speed, dt) {
                     seen.board_error = Some(e.to_string());
                     return self.supervise(&seen);
                 }
-                let tip = observation.estimator.contact;
-                let gains = self
-                    .reorienter
-                    .gains()
-                    .map_or([f64::NAN; 3], |g| [g.k_phi, g.k_d, g.k_i.unwrap_or(0.0)]);
-                self.telemetry.publish(&Telemetry::Cycle(CycleRecord {
-                    t: self.now(),
-                    pose: pose_array(&observation.pose),
-                    tip: [tip.x, tip.y],
-                    phi: state.phi,
-                    d: state.d,
-                    h,
-                    theta: command.theta,
-                    saturated: command.saturated,
-                    segment,
-                    segments,
-                    progress: state.progress,
-                    v0: speed,
-                    gains,
-                    direction: [direction.x, direction.y],
+                let record = CycleRecord::of_push(
+                    self.now(),
+                    &observation,
+                    &decision,
+                    self.reorienter.gains(),
                     confidence,
-                    latency_s: None,
-                }));
+                    None,
+                );
+                if let Some(record) = record {
+                    self.telemetry.publish(&Telemetry::Cycle(record));
+                }
             }
         }
         if let Err(e) = self.physics(dt, false) {
@@ -395,14 +493,8 @@ impl PegSim {
     }
 
     fn publish_plan_if_new(&mut self) {
-        let Some((plan, _)) = self.reorienter.current_plan() else {
-            return;
-        };
-        if self.published_plan.as_ref() != Some(plan) {
-            let record = PlanRecord::of_plan(self.clock.now_s(), plan);
-            self.published_plan = Some(plan.clone());
-            self.telemetry.publish(&Telemetry::Plan(record));
-        }
+        self.plans
+            .publish_if_new(&self.reorienter, self.clock.now_s(), &mut self.telemetry);
     }
 
     /// The world's truth every cycle; the loop's health every 100 ms.
@@ -410,18 +502,13 @@ impl PegSim {
         let now = self.now();
         let pose = self.world.pose;
         let tip = self.arm.tip(self.arm.true_joints());
-        self.telemetry.publish(&Telemetry::Truth(TruthRecord {
-            t: now,
-            pose: pose_array(&pose),
-            tip: [tip.x, tip.y],
-            outline: self
-                .config
-                .peg
-                .outline(&pose)
-                .iter()
-                .map(|p| [p.x, p.y])
-                .collect(),
-        }));
+        self.telemetry
+            .publish(&Telemetry::Truth(TruthRecord::of_peg(
+                now,
+                &self.config.peg,
+                &pose,
+                tip,
+            )));
         if self
             .last_status_at
             .is_some_and(|t| now - t < STATUS_PERIOD_S)
@@ -434,7 +521,7 @@ impl PegSim {
                 format!("sim: {:?}", chain.scanner.state()).to_lowercase(),
                 chain.scanner.stats().frames,
             ),
-            None => ("ideal (no scanner)".to_owned(), self.cycles),
+            None => ("ideal (no scanner)".to_owned(), self.pushes.cycles),
         };
         let status = StatusRecord {
             t: now,
@@ -455,28 +542,23 @@ impl PegSim {
     /// Obey the operator. Errors (a gain that is not finite, a threshold the scanner
     /// refuses) change nothing.
     pub fn command(&mut self, command: LoopCommand) -> Result<(), String> {
-        match command {
-            LoopCommand::Pause => {
-                self.paused = true;
-                self.stop_axes();
-            }
-            LoopCommand::Resume => self.paused = false,
-            LoopCommand::SetTarget(target) => {
-                if !(target.position.iter().all(|v| v.is_finite()) && target.angle.is_finite()) {
-                    return Err("the target must be finite".into());
-                }
-                self.reorienter.set_target(target);
-            }
-            LoopCommand::SetStrategy(strategy) => self.reorienter.set_strategy(strategy),
-            LoopCommand::SetGains(gains) => self.reorienter.set_gains(gains)?,
-            LoopCommand::SetThreshold(level) => match self.tactile.as_mut() {
+        let effect = obey_operator(
+            command,
+            &mut self.reorienter,
+            &mut self.supervisor,
+            &mut self.paused,
+        )?;
+        match effect {
+            CommandEffect::Nothing => {}
+            CommandEffect::StopAxes => self.stop_axes(),
+            CommandEffect::Threshold(level) => match self.tactile.as_mut() {
                 Some(chain) => chain
                     .scanner
                     .set_threshold(level)
                     .map_err(|e| e.to_string())?,
                 None => return Err("ideal sensing has no threshold".into()),
             },
-            LoopCommand::SetCreepCompensation(law) => {
+            CommandEffect::CreepCompensation(law) => {
                 let Some(chain) = self.tactile.as_mut() else {
                     return Err("ideal sensing has no creep to compensate".into());
                 };
@@ -492,14 +574,6 @@ impl PegSim {
                     None => chain.compensating = false,
                 }
             }
-            LoopCommand::EmergencyStop => {
-                self.stop_axes();
-                self.supervisor.stop(StopReason::EmergencyStop);
-            }
-            LoopCommand::Quit => {
-                self.stop_axes();
-                self.supervisor.stop(StopReason::OperatorQuit);
-            }
         }
         Ok(())
     }
@@ -514,21 +588,21 @@ impl PegSim {
         self.paused
     }
 
-    /// Run the board and the world for `dt`: the world follows the tip's true motion.
-    /// `holding`: the axes are stopping, and a pusher that drifts off the peg while they
-    /// decelerate (the two axes do not stop in step) leaves it where it is.
+    /// Run the board and the world for `dt`: the world follows the tip's true net push
+    /// ([`NetPush`]); `holding`: the axes are stopping.
     fn physics(&mut self, dt: f64, holding: bool) -> Result<(), WorldError> {
         let h = dt / self.config.physics_substeps as f64;
         for _ in 0..self.config.physics_substeps {
-            let v = self.arm.advance(h) / h;
-            match self.world.step(v, h) {
-                Ok(_) => {}
-                // A servo on whole counts backs off by a count now and then: the peg stays
-                // and the next forward step closes the gap.
-                Err(WorldError::ContactLost(_)) if holding || v.norm() < 1.0 => {}
-                Err(e) => return Err(e),
-            }
+            let moved = self.arm.advance(h);
+            let stepped = self.pending.step(
+                &mut self.world,
+                moved,
+                h,
+                holding,
+                self.config.contact_slack_mm,
+            );
             self.clock.advance(h);
+            stepped?;
         }
         Ok(())
     }
@@ -565,39 +639,25 @@ impl PegSim {
         self.supervisor.rearm(self.now());
         self.stop_published = false;
         self.paused = false;
-        self.cycles = 0;
-        self.saturated = 0;
-        self.max_theta = 0.0;
+        self.pushes = PushCounts::default();
         self.run_started_at = self.now();
     }
 
     /// The run so far: how it ended (or `Timeout` at the current time if it has not).
     pub fn summary(&self) -> RunSummary {
+        let duration = self.now() - self.run_started_at;
         let reason = self
             .supervisor
             .stopped()
             .cloned()
-            .unwrap_or(StopReason::Timeout {
-                after_s: self.now() - self.run_started_at,
-            });
-        let p = self.world.pose;
-        let target = self.reorienter.target();
-        RunSummary {
-            reached: matches!(reason, StopReason::TargetReached { .. }),
-            final_error: FinalError {
-                x_mm: target.position.x - p.position.x,
-                y_mm: target.position.y - p.position.y,
-                angle_deg: wrap_angle(target.angle - p.angle).to_degrees(),
-            },
-            duration_s: self.now() - self.run_started_at,
-            max_abs_theta_deg: self.max_theta.to_degrees(),
-            saturated_fraction: if self.cycles > 0 {
-                self.saturated as f64 / self.cycles as f64
-            } else {
-                0.0
-            },
-            stop_reason: reason,
-        }
+            .unwrap_or(StopReason::Timeout { after_s: duration });
+        RunSummary::of_run(
+            reason,
+            &self.world.pose,
+            &self.reorienter.target(),
+            duration,
+            &self.pushes,
+        )
     }
 }
 
