@@ -358,13 +358,28 @@ fn bad_input_gets_a_clear_error() {
 }
 
 #[test]
-fn the_interactive_replay_says_it_needs_the_dashboard() {
+fn the_interactive_replay_needs_a_terminal_and_says_so() {
+    // Without --headless the replay opens the dashboard's replay view; a test's output
+    // is no terminal, which gets a clear error rather than garbage or a panic.
     let file = format!("{}/fixtures/peg-straight.mcap", env!("CARGO_MANIFEST_DIR"));
-    let out = reorient(&["replay", &file]);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_reorient"));
+    child.args(["replay", &file]);
+    // In a session of its own the child has no controlling terminal (no /dev/tty), even
+    // when the tests run from one.
+    // SAFETY: setsid is async-signal-safe and touches no memory of the parent.
+    unsafe {
+        std::os::unix::process::CommandExt::pre_exec(&mut child, || {
+            if libc::setsid() < 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    let out = child.output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2));
     assert!(
-        stderr.contains("dashboard") && stderr.contains("--headless"),
+        stderr.contains("terminal") && !stderr.contains("panicked"),
         "{stderr}"
     );
     let out = reorient(&["replay", &file, "--headless", "--json", "--speed", "2"]);

@@ -162,7 +162,53 @@ fn bad_input_is_refused_with_the_reason() {
             ],
             "radius",
         ),
-        (vec!["run"], "--headless"),
+        (vec!["run", "--sensor", "ideal"], "--headless"),
+        (
+            vec!["run", "--headless", "--sensor", "usb"],
+            "must be sim, ideal",
+        ),
+        (
+            vec!["run", "--headless", "--board", "serial:"],
+            "serial path is missing",
+        ),
+        (
+            vec!["run", "--headless", "--board", "serial:/dev/x@12"],
+            "baud",
+        ),
+        (
+            vec!["run", "--headless", "--sensor", "emulated:melt=3"],
+            "--sensor",
+        ),
+        (
+            vec![
+                "run",
+                "--headless",
+                "--sensor",
+                "ideal",
+                "--board",
+                "emulated",
+            ],
+            "lockstep",
+        ),
+        (
+            vec!["run", "--headless", "--board", "serial:/nonexistent/tty"],
+            "a real sensor needs a real board",
+        ),
+        (
+            vec![
+                "run",
+                "--headless",
+                "--sensor",
+                "serial:/nonexistent/a",
+                "--board",
+                "serial:/nonexistent/b",
+            ],
+            "/nonexistent/",
+        ),
+        (
+            vec!["run", "--headless", "--real-time", "--speed", "2"],
+            "--speed",
+        ),
     ] {
         fails_with(&args, needle);
     }
@@ -183,4 +229,96 @@ fn without_a_target_the_seed_picks_one_and_the_same_seed_repeats_the_run() {
     assert_eq!(json["reached"], true, "{json}");
     let c = reorient(&["run", "--headless", "--json", "--seed", "3"]);
     assert_ne!(a.stdout, c.stdout, "another seed, another target");
+}
+
+#[test]
+fn the_same_seed_over_the_emulators_on_ptys_ends_like_the_simulation() {
+    // The sensor and board emulators served on pseudo-terminals in the process, read
+    // through the serial scanner and board, in real time; against the lockstep run.
+    let (lockstep, _) = summary(&["run", "--headless", "--json", "--seed", "2"]);
+    let (serial, code) = summary(&[
+        "run",
+        "--headless",
+        "--json",
+        "--seed",
+        "2",
+        "--sensor",
+        "emulated",
+        "--board",
+        "emulated",
+    ]);
+    assert_eq!(code, Some(0), "{serial}");
+    assert_eq!(serial["reached"], lockstep["reached"]);
+    // Stated tolerance: the final errors agree within 0.5 mm and 0.5° (timing jitter of
+    // the real-time threads and the links; tests/runtime_pipeline.rs measures 0.08 mm).
+    for (key, tol) in [("x_mm", 0.5), ("y_mm", 0.5), ("angle_deg", 0.5)] {
+        let a = lockstep["final_error"][key].as_f64().unwrap();
+        let b = serial["final_error"][key].as_f64().unwrap();
+        assert!((a - b).abs() <= tol, "{key}: {a} vs {b}");
+    }
+}
+
+#[test]
+fn a_sensor_hung_up_mid_run_is_a_stated_stop() {
+    let (json, code) = summary(&[
+        "run",
+        "--headless",
+        "--json",
+        "--seed",
+        "2",
+        "--sensor",
+        "emulated:hangup=0.4",
+        "--board",
+        "emulated",
+    ]);
+    assert_eq!(code, Some(1), "{json}");
+    assert_eq!(json["stop_reason"]["reason"], "sensor_error", "{json}");
+}
+
+#[test]
+fn a_recorded_run_replays_and_reprocesses_without_differences() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("run.mcap");
+    let path = file.to_str().unwrap();
+    let (_, code) = summary(&[
+        "run",
+        "--headless",
+        "--json",
+        "--seed",
+        "2",
+        "--record",
+        path,
+    ]);
+    assert_eq!(code, Some(0));
+    // Never overwritten without --force...
+    fails_with(
+        &["run", "--headless", "--seed", "2", "--record", path],
+        "--force",
+    );
+    let (_, code) = summary(&[
+        "run",
+        "--headless",
+        "--json",
+        "--seed",
+        "2",
+        "--record",
+        path,
+        "--force",
+    ]);
+    assert_eq!(code, Some(0));
+    // ...and what was recorded, re-run through the pose and state estimators, agrees.
+    let out = reorient(&["replay", path, "--reprocess", "--json"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let text = report.to_string();
+    assert!(text.contains("differences"), "{text}");
+    assert!(
+        report["differences"].as_array().is_some_and(Vec::is_empty),
+        "{text}"
+    );
 }

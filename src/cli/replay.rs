@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use anyhow::bail;
+use anyhow::{Context, bail};
 use clap::Args;
 use reorient::record::reprocess::{ReprocessReport, reprocess};
 use reorient::record::{ChannelInfo, Session, Truncation, read_session};
@@ -76,15 +76,18 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<()> {
     if args.speed <= 0.0 {
         bail!("--speed must be a positive factor, got {}", args.speed);
     }
-    if !args.headless && !args.reprocess {
-        bail!(
-            "the interactive replay opens the dashboard's replay view, which this build does \
-             not have yet (src/dashboard/); use --headless for a summary or --reprocess to \
-             re-run the pipeline on {}",
-            args.file.display()
-        );
-    }
     let session = read_session(&args.file)?;
+    if !args.headless && !args.reprocess {
+        if let Some(t) = &session.truncation {
+            eprintln!(
+                "warning: {}: {}; showing what was recovered",
+                args.file.display(),
+                t.reason
+            );
+        }
+        return reorient::tui::run_replay(session.records)
+            .with_context(|| format!("the replay of {}", args.file.display()));
+    }
     if let Some(t) = &session.truncation
         && !args.json
     {

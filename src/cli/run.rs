@@ -3,20 +3,25 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, bail};
+use anyhow::{Context, anyhow, bail};
 use clap::{Args, ValueEnum};
 use reorient::runtime::live::{AfterStop, Pace, spawn};
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, RunSummary, Sensing};
+use reorient::runtime::pipeline::{BoardBackend, Pipeline, PipelineConfig, SensorBackend};
 use reorient::runtime::reorient::GainDesign;
 use reorient::runtime::settings::RunSettings;
 use reorient::runtime::table_sim::{TablePath, TableSimConfig, run_table_experiment};
 use reorient::runtime::targets::seeded_target;
 use reorient::scan::sim::SimConfig;
+use reorient::scan::spec::DEFAULT_BAUD;
+use reorient::tactile::calibration::{Calibration, load_calibration};
+use reorient_sensor::emulator::faults::FaultSpec;
 use serde::Serialize;
 
 use super::output::{emit, emit_json};
 use super::parse::{finite_number, gains, pose};
 use super::plan::StrategyArg;
+use super::session_recording::{RECORDER_CAPACITY, run_metadata, start};
 
 /// Run a reorientation in closed loop and report how it ended
 ///
@@ -52,13 +57,36 @@ pub struct RunArgs {
     /// Which world.
     #[arg(long, value_enum, default_value_t = ScenarioArg::Peg)]
     pub scenario: ScenarioArg,
-    /// How the loop sees the peg: `sim` (the simulated tactile scanner and the pose
-    /// estimator) or `ideal` (the world's true pose, no sensor).
-    #[arg(long, value_enum, default_value_t = SensorArg::Sim)]
-    pub sensor: SensorArg,
-    /// The motion-control board: `sim` (the simulated LM628 board).
-    #[arg(long, value_enum, default_value_t = BoardArg::Sim)]
-    pub board: BoardArg,
+    /// How the loop sees the peg (peg scenario):
+    ///   sim                  the simulated tactile scanner and the pose estimator
+    ///   ideal                the world's true pose, no sensor
+    ///   emulated[:FAULTS]    the sensor emulator on a pty in this process, rendering the
+    ///                        world, read through the serial scanner; FAULTS as
+    ///                        `reorient emulate sensor --faults` (e.g. hangup=0.4)
+    ///   serial:PATH[@BAUD]   a real scanner (then --board must be serial too)
+    #[arg(long, default_value = "sim", value_name = "SPEC", verbatim_doc_comment)]
+    pub sensor: String,
+    /// The motion-control board (peg scenario):
+    ///   sim                  the simulated LM628 board
+    ///   emulated[:FAULTS]    the board emulator on a pty in this process, moving the
+    ///                        world's pusher, reached through the serial board
+    ///   serial:PATH[@BAUD]   a real board
+    #[arg(long, default_value = "sim", value_name = "SPEC", verbatim_doc_comment)]
+    pub board: String,
+    /// Run the threaded real-time pipeline (scanner → pose → controller → board threads on
+    /// the wall clock) even on the sim backends; emulated and serial backends always do.
+    #[arg(long)]
+    pub real_time: bool,
+    /// Record the run's telemetry to FILE (MCAP, docs/recording.md).
+    #[arg(long, value_name = "FILE")]
+    pub record: Option<PathBuf>,
+    /// Let --record overwrite an existing file.
+    #[arg(long, requires = "record")]
+    pub force: bool,
+    /// The sensor's calibration (docs/calibration.md): its threshold is the scanner's.
+    /// Default: $XDG_CONFIG_HOME/reorient/calibration.toml (or ~/.config/…) if it exists.
+    #[arg(long, value_name = "FILE")]
+    pub calibration: Option<PathBuf>,
     /// Target pose X,Y,DEG (peg scenario). Without it (and without one in --config) the
     /// seed picks a target the pad allows: a rotation of 10°–45° and a displacement of up
     /// to 10 mm that the planner can reach (in this geometry, 10°–21°; docs/runtime.md).
@@ -80,7 +108,8 @@ pub struct RunArgs {
     /// The table scenario's path: `line`, or `arc:RHO` (radius in mm).
     #[arg(long, value_name = "line|arc:RHO", default_value = "line")]
     pub path: String,
-    /// Print the summary and no dashboard.
+    /// Print the summary and no dashboard. Without it the run opens in the dashboard
+    /// (peg scenario, sim backends; the keys are in `reorient dashboard --help`).
     #[arg(long)]
     pub headless: bool,
     /// Print one JSON document on stdout and nothing else there.
@@ -104,31 +133,11 @@ pub enum ScenarioArg {
     Table,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum SensorArg {
-    /// The simulated tactile scanner and the pose estimator.
-    Sim,
-    /// The world's true pose, no sensor.
-    Ideal,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum BoardArg {
-    /// The simulated LM628 board.
-    Sim,
-}
-
 /// Exit status of a run that stopped short of the target.
 pub const EXIT_NOT_REACHED: u8 = 1;
 
 /// Run; `Ok(true)` when the target was reached.
 pub fn run(args: &RunArgs) -> anyhow::Result<bool> {
-    if !args.headless {
-        bail!(
-            "the interactive dashboard for `reorient run` is opened by `reorient` itself; \
-             pass --headless to run and print the summary"
-        );
-    }
     if let Some(speed) = args.speed
         && speed <= 0.0
     {
@@ -140,18 +149,113 @@ pub fn run(args: &RunArgs) -> anyhow::Result<bool> {
     }
 }
 
-/// The peg scenario's settings: defaults, the file, the flags.
-pub fn peg_config(args: &RunArgs) -> anyhow::Result<PegSimConfig> {
+/// Where the loop's frames come from and its commands go.
+#[derive(Debug, Clone, PartialEq)]
+enum Backends {
+    /// The lockstep simulation on its virtual clock (`sensing` says how it sees the peg).
+    Lockstep,
+    /// The threaded real-time pipeline (boxed: the sensor backend carries the array model).
+    Pipeline(Box<(SensorBackend, BoardBackend)>),
+}
+
+/// `serial:PATH[@BAUD]` → (path, baud).
+fn serial_device(text: &str, flag: &str) -> anyhow::Result<Option<(String, u32)>> {
+    let Some(rest) = text.strip_prefix("serial:") else {
+        return Ok(None);
+    };
+    let (path, baud) = match rest.rsplit_once('@') {
+        Some((path, baud)) => match baud.parse::<u32>() {
+            Ok(b) if b >= 300 => (path, b),
+            _ => bail!("{flag} `{text}`: baud `{baud}` is not a rate ≥ 300"),
+        },
+        None => (rest, DEFAULT_BAUD),
+    };
+    if path.is_empty() {
+        bail!("{flag} `{text}`: the serial path is missing");
+    }
+    Ok(Some((path.to_owned(), baud)))
+}
+
+/// `emulated[:FAULTS]` → the fault spec.
+fn emulated(text: &str, flag: &str) -> anyhow::Result<Option<FaultSpec>> {
+    let faults = match text {
+        "emulated" => "none",
+        _ => match text.strip_prefix("emulated:") {
+            Some(f) => f,
+            None => return Ok(None),
+        },
+    };
+    FaultSpec::parse(faults)
+        .map(Some)
+        .map_err(|e| anyhow!("{flag} `{text}`: {e}"))
+}
+
+fn backends(args: &RunArgs, seed: u64) -> anyhow::Result<(Backends, Sensing)> {
+    let array = SimConfig::seeded(seed);
+    let (sensor, sensing) = if args.sensor == "sim" {
+        (SensorBackend::Sim(array), Sensing::Tactile(array))
+    } else if args.sensor == "ideal" {
+        if args.board != "sim" || args.real_time {
+            bail!("--sensor ideal runs only on the lockstep simulation (--board sim)");
+        }
+        return Ok((Backends::Lockstep, Sensing::Ideal));
+    } else if let Some(faults) = emulated(&args.sensor, "--sensor")? {
+        (
+            SensorBackend::EmulatedSerial { array, faults },
+            Sensing::Tactile(array),
+        )
+    } else if let Some((path, baud)) = serial_device(&args.sensor, "--sensor")? {
+        (
+            SensorBackend::Serial { path, baud },
+            Sensing::Tactile(array),
+        )
+    } else {
+        bail!(
+            "--sensor `{}` must be sim, ideal, emulated[:FAULTS] or serial:PATH[@BAUD]",
+            args.sensor
+        );
+    };
+    let board = if args.board == "sim" {
+        BoardBackend::Sim
+    } else if let Some(faults) = emulated(&args.board, "--board")? {
+        BoardBackend::EmulatedSerial { faults }
+    } else if let Some((path, baud)) = serial_device(&args.board, "--board")? {
+        BoardBackend::Serial { path, baud }
+    } else {
+        bail!(
+            "--board `{}` must be sim, emulated[:FAULTS] or serial:PATH[@BAUD]",
+            args.board
+        );
+    };
+    let lockstep = matches!(sensor, SensorBackend::Sim(_)) && board == BoardBackend::Sim;
+    if lockstep && !args.real_time {
+        Ok((Backends::Lockstep, sensing))
+    } else {
+        Ok((Backends::Pipeline(Box::new((sensor, board))), sensing))
+    }
+}
+
+/// The peg scenario's settings: defaults, the file, the flags; the calibration in force.
+fn peg_config(args: &RunArgs) -> anyhow::Result<(PegSimConfig, Backends, Option<Calibration>)> {
     let settings = match &args.config {
         Some(path) => RunSettings::load(path)?,
         None => RunSettings::default(),
     };
     let mut config = settings.apply(PegSimConfig::default())?;
     let seed = args.seed.or(settings.seed).unwrap_or(0);
-    config.sensing = match args.sensor {
-        SensorArg::Sim => Sensing::Tactile(SimConfig::seeded(seed)),
-        SensorArg::Ideal => Sensing::Ideal,
-    };
+    let (backends, sensing) = backends(args, seed)?;
+    config.sensing = sensing;
+    let calibration = load_calibration(args.calibration.as_deref())?;
+    if let Some((c, path)) = &calibration {
+        config.threshold = c.threshold.level;
+        if !args.json {
+            eprintln!(
+                "calibration {}: threshold {}",
+                path.display(),
+                c.threshold.level
+            );
+        }
+    }
     match (&args.target, &settings.target) {
         (Some(text), _) => config.target = pose(text, "--target")?,
         (None, Some(_)) => {}
@@ -168,22 +272,67 @@ pub fn peg_config(args: &RunArgs) -> anyhow::Result<PegSimConfig> {
     if let Some(text) = &args.gains {
         config.reorient.gains = GainDesign::Fixed(gains(text).map_err(anyhow::Error::msg)?);
     }
-    Ok(config)
+    Ok((config, backends, calibration.map(|(c, _)| c)))
 }
 
 fn run_peg(args: &RunArgs) -> anyhow::Result<bool> {
-    let config = peg_config(args)?;
-    let sim = PegSim::new(config).context("cannot start the simulation")?;
-    let summary = match args.speed {
-        None => {
-            let mut sim = sim;
-            sim.run()
+    let (config, backends, calibration) = peg_config(args)?;
+    if !args.headless {
+        if backends != Backends::Lockstep || config.sensing == Sensing::Ideal {
+            bail!(
+                "the dashboard runs on the simulation (--sensor sim --board sim); pass \
+                 --headless for other backends"
+            );
         }
-        Some(speed) => spawn(sim, Pace::RealTime { speed }, AfterStop::End)
-            .map_err(anyhow::Error::msg)?
-            .wait()
-            .map_err(anyhow::Error::msg)?,
+        super::dashboard::open(
+            config,
+            args.speed.unwrap_or(1.0),
+            "calibration.toml".into(),
+            PathBuf::from("."),
+            calibration.as_ref(),
+        )?;
+        return Ok(true);
+    }
+    let metadata = run_metadata(&config, calibration.as_ref())?;
+    let open_recorder = |subscriber| {
+        args.record
+            .as_deref()
+            .map(|path| start(path, args.force, &metadata, subscriber))
+            .transpose()
     };
+    let (summary, recorder) = match backends {
+        Backends::Lockstep => {
+            let mut sim = PegSim::new(config).context("cannot start the simulation")?;
+            let recorder = open_recorder(sim.telemetry.subscribe(RECORDER_CAPACITY))?;
+            let summary = match args.speed {
+                None => sim.run(),
+                Some(speed) => spawn(sim, Pace::RealTime { speed }, AfterStop::End)
+                    .map_err(anyhow::Error::msg)?
+                    .wait()
+                    .map_err(anyhow::Error::msg)?,
+            };
+            (summary, recorder)
+        }
+        Backends::Pipeline(devices) => {
+            let (sensor, board) = *devices;
+            if args.speed.is_some() {
+                bail!("--speed paces the lockstep simulation; the real-time pipeline runs at 1");
+            }
+            let mut pipeline = Pipeline::new(PipelineConfig::of_sim(&config, sensor, board))?;
+            let recorder = open_recorder(pipeline.telemetry.subscribe(RECORDER_CAPACITY))?;
+            let summary = pipeline.start()?.wait()?;
+            (summary, recorder)
+        }
+    };
+    if let Some(handle) = recorder {
+        let recorded = handle.finish()?;
+        if !args.json {
+            eprintln!(
+                "recorded {} records ({} dropped)",
+                recorded.records, recorded.dropped
+            );
+        }
+    }
     report(&summary, args.json)?;
     Ok(summary.reached)
 }

@@ -100,6 +100,9 @@ fn record(
     subscriber: &TelemetrySubscriber<Telemetry>,
     stop: &Receiver<()>,
 ) -> Result<RecordingSummary, RecordingError> {
+    // A subscription may be older than the recording (the dashboard keeps one open and
+    // records on demand): only the drops from now on are this recording's.
+    let dropped_before = subscriber.dropped();
     let mut failure = None;
     loop {
         select! {
@@ -121,7 +124,7 @@ fn record(
             }
         }
     }
-    let closed = writer.finish(subscriber.dropped());
+    let closed = writer.finish(subscriber.dropped() - dropped_before);
     match (failure, closed) {
         (Some(e), _) => Err(e),
         (None, result) => result.map(|(summary, _)| summary),

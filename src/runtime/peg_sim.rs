@@ -17,7 +17,7 @@ use serde::Serialize;
 use std::sync::{Arc, Mutex};
 
 use super::arm_rig::ArmRig;
-use super::observe::{HeadingTracker, contact_image, peg_pose_from_tactile};
+use super::observe::{HeadingTracker, peg_pose_from_tactile};
 use super::reorient::{Decision, PegObservation, ReorientConfig, Reorienter};
 use super::stream::{
     CycleRecord, FrameRecord, LoopCommand, PlanRecord, PoseRecord, StatusRecord, StoppedRecord,
@@ -30,10 +30,13 @@ use crate::plan::{Pose, wrap_angle};
 use crate::scan::clock::{Clock, VirtualClock};
 use crate::scan::sim::{SimConfig, SimScanner};
 use crate::scan::{ScanEvent, ScanSettings, Scanner};
-use crate::tactile::{PoseConfig, PoseEstimator};
+use crate::tactile::calibration::onset::DEFAULT_TOUCHED_LEVEL;
+use crate::tactile::calibration::{CreepCompensator, CreepLaw};
+use crate::tactile::{ContactImage, PoseConfig, PoseEstimator};
 use crate::world::net_push::NetPush;
 use crate::world::peg::InGraspPeg;
 use crate::world::{SlidingWorld, WorldError};
+use reorient_sensor::protocol::FrameMode;
 
 /// Seconds between status records.
 const STATUS_PERIOD_S: f64 = 0.1;
@@ -61,6 +64,10 @@ pub struct PegSimConfig {
     pub physics_substeps: usize,
     pub cartesian: CartesianConfig,
     pub sensing: Sensing,
+    /// How the simulated scanner sends its frames (tactile sensing): comparator bits (the
+    /// default scenario), or raw levels with the bits thresholded from them — what the
+    /// dashboard's heat map, histogram and creep hold test need.
+    pub frame_mode: FrameMode,
     /// How far (mm) the pusher may back off along the peg's axis before the V-notch lets
     /// the end go: the servos move the tip by whole encoder counts (a revolute count is
     /// about 0.1 mm at the tip), so over a physics step the tip can jitter backwards while
@@ -92,6 +99,7 @@ impl Default for PegSimConfig {
             physics_substeps: 5,
             cartesian: CartesianConfig::default(),
             sensing: Sensing::Ideal,
+            frame_mode: FrameMode::Bits,
             contact_slack_mm: 0.1,
             threshold: ScanSettings::default().threshold,
         }
@@ -104,6 +112,12 @@ struct TactileChain {
     estimator: PoseEstimator,
     /// The peg's true pose, for the scanner's contact source.
     truth: Arc<Mutex<Pose>>,
+    /// Notes every taxel's load onset from the raw levels from the start, so that
+    /// compensation switched on later divides by the creep of each taxel's whole loaded
+    /// time.
+    compensator: CreepCompensator,
+    /// Whether the loop thresholds the compensated levels instead of the device's bits.
+    compensating: bool,
 }
 
 /// Why a simulation could not start.
@@ -199,13 +213,15 @@ impl PlanPublisher {
 }
 
 /// What an operator's command leaves the loop to do with its backends.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum CommandEffect {
     Nothing,
     /// Stop the arm (a pause or a stop).
     StopAxes,
     /// Send this comparator threshold to the scanner.
     Threshold(u8),
+    /// Compensate the sensor's creep with this law, or stop (`None`).
+    CreepCompensation(Option<CreepLaw>),
 }
 
 /// Apply `command` to the sequencer, the supervisor and the pause flag: the part of an
@@ -242,6 +258,7 @@ pub fn obey_operator(
             CommandEffect::Nothing
         }
         LoopCommand::SetThreshold(level) => CommandEffect::Threshold(level),
+        LoopCommand::SetCreepCompensation(law) => CommandEffect::CreepCompensation(law),
         LoopCommand::EmergencyStop => {
             supervisor.stop(StopReason::EmergencyStop);
             CommandEffect::StopAxes
@@ -356,9 +373,17 @@ impl PegSim {
                 }
                 let frame = next_frame(&mut chain.scanner)?;
                 let now = self.clock.now_s();
-                self.telemetry
-                    .publish(&Telemetry::Frame(FrameRecord::of_frame(&frame, now)));
-                let result = chain.estimator.estimate(&contact_image(&frame)?);
+                let mut record = FrameRecord::of_frame(&frame, now);
+                if let Some(raw) = &frame.raw {
+                    let on = chain.compensator.thresholded(now, raw, frame.threshold);
+                    if chain.compensating {
+                        record.bits = on.iter().map(|&b| u8::from(b)).collect();
+                    }
+                }
+                let bits = record.bits.iter().map(|&b| b == 1).collect();
+                self.telemetry.publish(&Telemetry::Frame(record));
+                let image = ContactImage::from_bits(bits).map_err(|e| e.to_string())?;
+                let result = chain.estimator.estimate(&image);
                 self.telemetry
                     .publish(&Telemetry::Pose(PoseRecord::of_result(
                         now, frame.seq, &result,
@@ -537,6 +562,22 @@ impl PegSim {
                     .map_err(|e| e.to_string())?,
                 None => return Err("ideal sensing has no threshold".into()),
             },
+            CommandEffect::CreepCompensation(law) => {
+                let Some(chain) = self.tactile.as_mut() else {
+                    return Err("ideal sensing has no creep to compensate".into());
+                };
+                if self.config.frame_mode != FrameMode::Raw {
+                    return Err("creep compensation needs raw levels (frame mode raw)".into());
+                }
+                match law {
+                    Some(law) => {
+                        law.validate().map_err(|e| e.to_string())?;
+                        chain.compensator.set_law(law);
+                        chain.compensating = true;
+                    }
+                    None => chain.compensating = false,
+                }
+            }
         }
         Ok(())
     }
@@ -654,13 +695,17 @@ fn tactile_chain(
         .activate(ScanSettings {
             rate_hz: rate as u16,
             threshold: config.threshold,
-            ..ScanSettings::default()
+            mode: config.frame_mode,
         })
         .map_err(|e| SimError::Scanner(e.to_string()))?;
+    let layout = sim.layout;
+    let taxels = usize::from(layout.rows) * usize::from(layout.cols);
     Ok(TactileChain {
         scanner,
         estimator: PoseEstimator::new(PoseConfig::default()),
         truth,
+        compensator: CreepCompensator::new(CreepLaw::NONE, taxels, DEFAULT_TOUCHED_LEVEL),
+        compensating: false,
     })
 }
 

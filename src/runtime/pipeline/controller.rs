@@ -169,6 +169,11 @@ impl Controller {
                         .send(format!("{what} refused: the scanner has ended"));
                 }
             }
+            Ok(CommandEffect::CreepCompensation(_)) => {
+                let _ = self.p.refusals.send(format!(
+                    "{what} refused: the real-time pipeline does not compensate creep"
+                ));
+            }
             Err(why) => {
                 let _ = self.p.refusals.send(format!("{what} refused: {why}"));
             }

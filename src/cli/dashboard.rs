@@ -1,0 +1,113 @@
+//! `reorient` with no subcommand (or `reorient dashboard`): the terminal dashboard on the
+//! simulated in-grasp peg performing a reorientation.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, anyhow};
+use clap::Args;
+use reorient::runtime::live::{AfterStop, Pace, spawn};
+use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
+use reorient::runtime::targets::seeded_target;
+use reorient::scan::sim::SimConfig;
+use reorient::tactile::calibration::Calibration;
+use reorient::tui::{App, keys, run_live};
+use reorient_sensor::protocol::FrameMode;
+
+use super::parse::pose;
+use super::plan::StrategyArg;
+use super::session_recording::{RECORDER_CAPACITY, dashboard_toggle, run_metadata};
+
+/// The terminal dashboard on the simulated in-grasp peg (what `reorient` alone opens).
+///
+/// The ¼" × 3" peg is held across the 55.88 mm pad; the simulated 44×44 array (creep and
+/// noise on) renders it at 100 frames/s with raw levels; the pose estimator, the
+/// curvilinear controller and the arm reorient it by tangent arcs to a reachable target
+/// picked with the seed, in real time. The dashboard shows the raw levels and the contact image with the pose,
+/// the states, their time histories, a top-down view and the loop's health; it calibrates
+/// the threshold and the creep, and commands the loop. It needs a terminal of at least
+/// 120×40 cells. After the target is reached the loop waits for a new one (t or the arrow
+/// keys).
+#[derive(Debug, Clone, Args)]
+#[command(after_help = key_help())]
+pub struct DashboardArgs {
+    /// Simulated seconds per wall-clock second.
+    #[arg(long, default_value_t = 1.0)]
+    pub speed: f64,
+    /// Seed of the simulated array's gain spread and read noise, and of the target.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// The calibration file the calibration view's `w` writes.
+    #[arg(long, default_value = "calibration.toml")]
+    pub calibration: String,
+    /// The first target X,Y,DEG (pad frame, mm, degrees); default a reachable one picked
+    /// with --seed.
+    #[arg(long, allow_hyphen_values = true)]
+    pub target: Option<String>,
+    /// The planning strategy; default tangent arcs.
+    #[arg(long, value_enum)]
+    pub strategy: Option<StrategyArg>,
+    /// Where the record key (r) writes its sessions, one new MCAP file each
+    /// (session-<UTC time>.mcap; docs/recording.md).
+    #[arg(long, value_name = "DIR", default_value = ".")]
+    pub record_dir: PathBuf,
+}
+
+impl Default for DashboardArgs {
+    fn default() -> Self {
+        Self {
+            speed: 1.0,
+            seed: 0,
+            calibration: "calibration.toml".into(),
+            target: None,
+            strategy: None,
+            record_dir: PathBuf::from("."),
+        }
+    }
+}
+
+fn key_help() -> String {
+    format!("Keys:\n{}", keys::help_text())
+}
+
+/// Open the dashboard until the user quits.
+pub fn run(args: DashboardArgs) -> Result<()> {
+    let mut config = PegSimConfig {
+        sensing: Sensing::Tactile(SimConfig::seeded(args.seed)),
+        ..PegSimConfig::default()
+    };
+    if let Some(strategy) = args.strategy {
+        config.reorient.strategy = strategy.into();
+    }
+    config.target = match &args.target {
+        Some(text) => pose(text, "--target")?,
+        None => seeded_target(args.seed, &config).context("no target for the dashboard")?,
+    };
+    open(config, args.speed, args.calibration, args.record_dir, None)
+}
+
+/// Open the dashboard on the simulated peg run `config` (streamed with raw levels, which
+/// the heat map, the histogram and the creep test need), paced at `speed`, until the user
+/// quits. The record key writes new files in `record_dir`; `calibration` (and its path for
+/// the calibration view's `w`) is the one in force.
+pub fn open(
+    mut config: PegSimConfig,
+    speed: f64,
+    calibration_path: String,
+    record_dir: PathBuf,
+    calibration: Option<&Calibration>,
+) -> Result<()> {
+    config.frame_mode = FrameMode::Raw;
+    let metadata = run_metadata(&config, calibration)?;
+    let mut sim = PegSim::new(config).context("cannot start the simulation")?;
+    let telemetry = sim.telemetry.subscribe(TELEMETRY_CAPACITY);
+    let tap = sim.telemetry.subscribe(RECORDER_CAPACITY);
+    let handle = spawn(sim, Pace::RealTime { speed }, AfterStop::AwaitCommands)
+        .map_err(|e| anyhow!("--speed {speed}: {e}"))?;
+    let app = App::live(true, calibration_path);
+    let toggle = dashboard_toggle(record_dir, metadata, tap);
+    run_live(app, handle, telemetry, Some(toggle)).context("the dashboard failed")
+}
+
+/// Records the dashboard may fall behind by before the oldest are dropped: a second of
+/// the loop's output (frames, poses, cycles and truth at 100 Hz).
+const TELEMETRY_CAPACITY: usize = 1024;

@@ -1,0 +1,86 @@
+//! Recording from the command line: the metadata of a run, `--record FILE` on a run, and
+//! the dashboard's record key (a new file per recording, in a directory).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use reorient::record::metadata::{Metadata, peg_sim_config};
+use reorient::record::recorder::{Recorder, RecorderHandle};
+use reorient::runtime::peg_sim::PegSimConfig;
+use reorient::runtime::{Telemetry, TelemetrySubscriber};
+use reorient::tactile::calibration::Calibration;
+use reorient::tactile::calibration::file::rfc3339_utc;
+use reorient::tui::RecordToggle;
+
+/// Records a recorder may fall behind by before the oldest are dropped: ten seconds of a
+/// run's output (frames, poses, cycles and truth at 100 Hz).
+pub const RECORDER_CAPACITY: usize = 4096;
+
+/// The metadata of a peg run: its config, and the calibration in force.
+pub fn run_metadata(
+    config: &PegSimConfig,
+    calibration: Option<&Calibration>,
+) -> anyhow::Result<Metadata> {
+    let mut metadata = Metadata::new()
+        .with_json("config", &peg_sim_config(config))
+        .map_err(anyhow::Error::msg)?;
+    if let Some(c) = calibration {
+        metadata = metadata
+            .with_json("calibration", c)
+            .map_err(anyhow::Error::msg)?;
+    }
+    Ok(metadata)
+}
+
+/// Open `path` for recording and start writing what `subscriber` receives.
+pub fn start(
+    path: &Path,
+    force: bool,
+    metadata: &Metadata,
+    subscriber: TelemetrySubscriber<Telemetry>,
+) -> anyhow::Result<RecorderHandle> {
+    let recorder = Recorder::create(path, force, metadata)
+        .with_context(|| format!("--record {}", path.display()))?;
+    Ok(recorder.spawn(subscriber)?)
+}
+
+/// The dashboard's record key: each start opens a new file `DIR/session-<UTC time>.mcap`
+/// (never an existing one) and writes the stream from then on; each stop closes it.
+/// `tap` is a subscription opened before the loop started; between recordings its
+/// records are discarded.
+pub fn dashboard_toggle(
+    dir: PathBuf,
+    metadata: Metadata,
+    tap: TelemetrySubscriber<Telemetry>,
+) -> RecordToggle {
+    let mut running: Option<(RecorderHandle, PathBuf)> = None;
+    Box::new(move |on: bool| {
+        if !on {
+            let Some((handle, path)) = running.take() else {
+                return Err("not recording".into());
+            };
+            let summary = handle.finish().map_err(|e| e.to_string())?;
+            return Ok(format!(
+                "recorded {} records to {} ({} dropped)",
+                summary.records,
+                path.display(),
+                summary.dropped
+            ));
+        }
+        if running.is_some() {
+            return Err("already recording".into());
+        }
+        let now = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_secs())
+            .unwrap_or(0);
+        let name = format!("session-{}.mcap", rfc3339_utc(now).replace(':', "-"));
+        let path = dir.join(name);
+        // What waited while not recording is not part of this recording.
+        for _ in tap.receiver.try_iter() {}
+        let handle = start(&path, false, &metadata, tap.clone()).map_err(|e| format!("{e:#}"))?;
+        let shown = format!("recording to {}", path.display());
+        running = Some((handle, path));
+        Ok(shown)
+    })
+}
