@@ -22,8 +22,8 @@ use std::time::Duration;
 
 use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
+use reorient::record::{Metadata, ScanRecorder};
 use reorient::scan::parallel::{ParallelScanner, SimulatedPort};
-use reorient::scan::replay::fixture::FixtureWriter;
 use reorient::scan::replay::{ReplayConfig, ReplayScanner, ReplaySpeed};
 use reorient::scan::serial::{SerialConfig, SerialScanner};
 use reorient::scan::sim::{SimConfig, SimScanner, default_scene};
@@ -136,17 +136,18 @@ fn parallel_sim() -> Box<dyn Scanner> {
 
 /// A looping fast replay of 500 recorded frames (the file lives as long as the bench).
 fn replay(dir: &tempfile::TempDir) -> Box<dyn Scanner> {
-    let path = dir.path().join("bench.jsonl");
+    let path = dir.path().join("bench.mcap");
     if !path.exists() {
         let mut source = sim(FrameMode::Bits);
         let hello = reorient::scan::sim::SimConfig::default().hello();
-        let file = std::fs::File::create(&path).expect("fixture file");
-        let mut writer = FixtureWriter::new(std::io::BufWriter::new(file), &hello).expect("header");
+        let mut writer =
+            ScanRecorder::create(&path, false, &hello, Metadata::new()).expect("recording");
         for _ in 0..500 {
             writer
                 .write_frame(&next_frame(source.as_mut()))
                 .expect("frame");
         }
+        writer.finish().expect("closed");
     }
     let config = ReplayConfig {
         path: path.to_string_lossy().into_owned(),

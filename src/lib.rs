@@ -40,7 +40,7 @@
 //!   reconnect): the `sim` backend (the sensor crate's array model, appendix A2), `serial`
 //!   (the wire protocol of docs/protocol.md), `parallel` (the scanning electronics of
 //!   appendix A2.3 driven from the host through a digital port), `replay` (recordings in
-//!   the format of docs/fixtures.md); a runner thread delivering [`scan::ScanEvent`]s on a
+//!   MCAP, docs/fixtures.md); a runner thread delivering [`scan::ScanEvent`]s on a
 //!   channel that never blocks the scanner.
 
 //! - [`tactile`]: tactile image processing (appendix 2.4): the 44×44 contact image in

@@ -6,8 +6,8 @@
 mod common;
 
 use common::cli::{fails_with, reorient};
+use reorient::record::{Metadata, ScanRecorder};
 use reorient::scan::procedure::next_frame;
-use reorient::scan::replay::fixture::FixtureWriter;
 use reorient::scan::sim::{SimConfig, SimScanner};
 use reorient::scan::{ScanSettings, Scanner, VirtualClock};
 use reorient::tactile::calibration::{Calibration, ThresholdMethod};
@@ -132,7 +132,7 @@ fn bad_input_is_refused_clearly() {
     fails_with(&["calibrate", "creep", "--duration=-3"], "--duration");
 
     // a raw recording with no contact
-    let recording = dir.path().join("empty.jsonl");
+    let recording = dir.path().join("empty.mcap");
     let config = SimConfig::seeded(5);
     let mut sim =
         SimScanner::new(config, Box::new(|_t: f64| Vec::new()), VirtualClock::new()).unwrap();
@@ -143,13 +143,12 @@ fn bad_input_is_refused_clearly() {
         threshold: 27,
     })
     .unwrap();
-    let mut writer =
-        FixtureWriter::new(std::fs::File::create(&recording).unwrap(), &hello).unwrap();
+    let mut writer = ScanRecorder::create(&recording, false, &hello, Metadata::new()).unwrap();
     for _ in 0..30 {
         let frame = next_frame(&mut sim).unwrap().unwrap();
         writer.write_frame(&frame).unwrap();
     }
-    drop(writer);
+    writer.finish().unwrap();
     let spec = format!("replay:{}", recording.display());
     fails_with(
         &["calibrate", "creep", "--sensor", &spec],

@@ -7,7 +7,7 @@ mod common;
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
 
-use common::{assert_refused, number, reorient, reorient_json};
+use common::{assert_refused, mcap_chunk_offsets, number, reorient, reorient_json};
 
 #[test]
 fn sim_statistics_show_the_peg_at_the_asked_rate() {
@@ -26,7 +26,7 @@ fn sim_statistics_show_the_peg_at_the_asked_rate() {
 #[test]
 fn a_recording_replays_to_the_same_statistics() {
     let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("s.jsonl");
+    let file = dir.path().join("s.mcap");
     let path = file.to_str().unwrap();
     let live = reorient_json(&format!(
         "scan --sensor parallel:sim --frames 30 --rate 500 --record {path} --json"
@@ -45,20 +45,105 @@ fn a_recording_replays_to_the_same_statistics() {
     ] {
         assert_eq!(replayed[key], live[key], "{key}");
     }
-    // never overwrite a recording
+    // never overwrite a recording, unless --force
     assert_refused(
         &format!("scan --frames 5 --record {path}"),
         "never overwritten",
     );
-    // a truncated recording: the whole frames are counted, then exit 2 naming the line
-    let bytes = std::fs::read(&file).unwrap();
-    std::fs::write(&file, &bytes[..bytes.len() - 100]).unwrap();
-    let out = reorient(&format!("scan --sensor replay:{path} --fast --json"));
-    assert_eq!(out.status.code(), Some(2));
+    let copy = dir.path().join("copy.mcap");
+    std::fs::copy(&file, &copy).unwrap();
+    let forced = reorient_json(&format!(
+        "scan --frames 5 --record {} --force --json",
+        copy.display()
+    ));
+    assert_eq!(forced["frames"], 5);
+    let again = reorient_json(&format!(
+        "scan --sensor replay:{} --fast --json",
+        copy.display()
+    ));
+    assert_eq!(again["frames"], 5);
+    // cut off in its last chunk, as by a crash: the frames of the whole chunks are
+    // counted, then exit 2 saying it was cut off (300 frames: chunks of 256 KiB)
+    let long = dir.path().join("long.mcap");
+    let long = long.to_str().unwrap();
+    reorient_json(&format!(
+        "scan --sensor parallel:sim --frames 300 --rate 1000 --record {long} --json"
+    ));
+    let bytes = std::fs::read(long).unwrap();
+    let chunks = mcap_chunk_offsets(&bytes);
+    assert!(chunks.len() > 2, "{chunks:?}");
+    std::fs::write(long, &bytes[..chunks[chunks.len() - 1] + 100]).unwrap();
+    let out = reorient(&format!(
+        "scan --sensor replay:{long} --fast --frames 1000 --json"
+    ));
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(doc["frames"], 29);
-    let stopped = doc["stopped_by"].as_str().unwrap();
-    assert!(stopped.contains("line 31"), "{stopped}");
+    let stopped = doc["stopped_by"].as_str().unwrap_or_default();
+    assert_eq!(out.status.code(), Some(2), "{doc}");
+    assert!(stopped.contains("cut off"), "{stopped}");
+    let frames = doc["frames"].as_u64().unwrap();
+    assert!(frames > 0 && frames < 300, "{doc}");
+    assert!(
+        stopped.contains(&format!("played the {frames} frames recovered")),
+        "{stopped}"
+    );
+}
+
+/// A raw session recorded by `scan --record` and re-recorded from its replay by `scan
+/// --sensor replay:… --record`: the second recording replays to the same frames as the
+/// first (bits, raw levels, sequence numbers, device stamps and host times), so the
+/// recording keeps everything a scanner delivers.
+#[test]
+fn scan_record_keeps_every_frame_exactly() {
+    use reorient::scan::replay::read_recording;
+    let dir = tempfile::tempdir().unwrap();
+    let first = dir.path().join("first.mcap");
+    let second = dir.path().join("second.mcap");
+    let (first, second) = (first.to_str().unwrap(), second.to_str().unwrap());
+    let live = reorient_json(&format!(
+        "scan --mode raw --frames 40 --rate 200 --seed 4 --record {first} --json"
+    ));
+    assert_eq!(live["frames"], 40);
+    let recorded = read_recording(first).unwrap();
+    assert_eq!(recorded.frames.len(), 40);
+    assert!(recorded.truncation.is_none());
+    assert!(recorded.frames.iter().all(|f| f.raw.is_some()));
+    assert_eq!(
+        recorded.frames.iter().map(|f| f.seq).collect::<Vec<_>>(),
+        (0..40).collect::<Vec<_>>()
+    );
+    // the device's own stamps, not the stand-ins
+    assert!(
+        recorded
+            .frames
+            .iter()
+            .any(|f| f.device_time_s != f.host_time_s)
+    );
+    assert_eq!(recorded.hello.rows, 44);
+    reorient_json(&format!(
+        "scan --sensor replay:{first} --fast --frames 40 --record {second} --json"
+    ));
+    let replayed = read_recording(second).unwrap();
+    assert_eq!(replayed, recorded);
+    // it is an ordinary session too: the channels with their schema names
+    let session = reorient::record::read_session(first).unwrap();
+    let topics: Vec<(&str, &str)> = session
+        .channels
+        .iter()
+        .map(|c| (c.topic.as_str(), c.schema.as_str()))
+        .collect();
+    for expected in [
+        ("/tactile/frame", "reorient.Frame"),
+        ("/tactile/bits", "foxglove.RawImage"),
+        ("/tactile/raw", "foxglove.RawImage"),
+        ("/tactile/device", "reorient.DeviceStamp"),
+    ] {
+        assert!(topics.contains(&expected), "{topics:?}");
+    }
+    assert_eq!(
+        session.metadata.json("device").unwrap()["rows"],
+        serde_json::json!(44)
+    );
+    assert_eq!(session.metadata.json("config").unwrap()["mode"], "raw");
 }
 
 #[test]
@@ -82,7 +167,7 @@ fn serial_end_to_end_against_the_emulator() {
         .read_line(&mut path)
         .unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let recording = dir.path().join("serial.jsonl");
+    let recording = dir.path().join("serial.mcap");
     let recording = recording.to_str().unwrap();
     let doc = reorient_json(&format!(
         "scan --sensor serial:{}@1000000 --frames 30 --rate 100 --record {recording} --json",
@@ -119,7 +204,7 @@ fn bad_input_is_refused_clearly() {
         "no such device",
     );
     assert_refused(
-        "scan --sensor replay:/no/such/recording.jsonl",
+        "scan --sensor replay:/no/such/recording.mcap",
         "no such device or file",
     );
     assert_refused("scan --sensor serial:/dev/null@fast", "baud `fast`");

@@ -1,14 +1,19 @@
-//! The `replay` backend: a captured sim session (raw mode, noise and creep on) replayed
-//! frame for frame — exactly as fast as possible, at the recorded timing on a virtual
-//! clock (exact) and on the real clock (stated tolerance), at a speed factor, looping —
-//! and a recording cut short: every frame before the cut, then an error naming the line.
+//! The `replay` backend on MCAP recordings: a captured sim session (raw mode, noise and
+//! creep on) replayed frame for frame — exactly as fast as possible, at the recorded
+//! timing on a virtual clock (exact) and on the real clock (stated tolerance), at a speed
+//! factor, looping —, a fixture of `fixtures/` (a `reorient run` recording, no device
+//! stamps), a recording cut short (every frame of its whole chunks, then an error saying
+//! so) and files that are not recordings with frames.
 
-use std::fs::File;
-use std::io::BufWriter;
+mod common;
+
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
-use reorient::scan::replay::fixture::FixtureWriter;
+use common::mcap_chunk_offsets;
+use reorient::record::{Metadata, ScanRecorder, read_session};
+use reorient::runtime::Telemetry;
 use reorient::scan::replay::{ReplayConfig, ReplayScanner, ReplaySpeed};
 use reorient::scan::runner::{RunEnd, RunOptions, spawn};
 use reorient::scan::sim::{SimConfig, SimScanner, default_scene};
@@ -33,8 +38,7 @@ fn capture(path: &Path, n: usize, rate_hz: u16) -> Vec<Frame> {
         ..ScanSettings::default()
     })
     .unwrap();
-    let mut writer =
-        FixtureWriter::new(BufWriter::new(File::create(path).unwrap()), &hello).unwrap();
+    let mut writer = ScanRecorder::create(path, false, &hello, Metadata::new()).unwrap();
     let mut frames = Vec::new();
     while frames.len() < n {
         if let Some(ScanEvent::Frame(f)) = sim.next_event().unwrap() {
@@ -42,7 +46,16 @@ fn capture(path: &Path, n: usize, rate_hz: u16) -> Vec<Frame> {
             frames.push(f);
         }
     }
+    writer.finish().unwrap();
     frames
+}
+
+fn config(path: &Path) -> ReplayConfig {
+    ReplayConfig {
+        path: path.to_str().unwrap().into(),
+        speed: ReplaySpeed::AsFastAsPossible,
+        looping: false,
+    }
 }
 
 fn replay<C: Clock>(path: &Path, speed: ReplaySpeed, looping: bool, clock: C) -> ReplayScanner<C> {
@@ -77,7 +90,7 @@ fn play<C: Clock>(r: &mut ReplayScanner<C>, clock: &impl Clock, limit: usize) ->
 #[test]
 fn as_fast_as_possible_gives_the_same_frames_exactly() {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("session.jsonl");
+    let path = dir.path().join("session.mcap");
     let recorded = capture(&path, 300, 500);
     let clock = VirtualClock::new();
     let mut r = replay(&path, ReplaySpeed::AsFastAsPossible, false, clock.clone());
@@ -94,7 +107,7 @@ fn as_fast_as_possible_gives_the_same_frames_exactly() {
 #[test]
 fn speed_one_on_a_virtual_clock_reproduces_the_recorded_timing() {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("session.jsonl");
+    let path = dir.path().join("session.mcap");
     let recorded = capture(&path, 200, 250);
     for factor in [1.0, 2.0, 0.5] {
         let clock = VirtualClock::new();
@@ -120,7 +133,7 @@ fn speed_one_on_the_real_clock_is_within_the_stated_tolerance() {
     // machine's scheduling: one run under load saw 22 ms once). Each frame is due at an
     // absolute time, so a late frame does not delay the ones after it.
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("session.jsonl");
+    let path = dir.path().join("session.mcap");
     let recorded = capture(&path, 60, 200);
     let clock = RealClock::start();
     let mut r = replay(&path, ReplaySpeed::Factor(1.0), false, clock);
@@ -153,7 +166,7 @@ fn speed_one_on_the_real_clock_is_within_the_stated_tolerance() {
 #[test]
 fn looping_starts_again_one_period_after_the_last_frame() {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("session.jsonl");
+    let path = dir.path().join("session.mcap");
     let recorded = capture(&path, 10, 100);
     let clock = VirtualClock::new();
     let mut r = replay(&path, ReplaySpeed::Factor(1.0), true, clock.clone());
@@ -169,7 +182,7 @@ fn looping_starts_again_one_period_after_the_last_frame() {
 #[test]
 fn set_threshold_rethresholds_raw_frames() {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("session.jsonl");
+    let path = dir.path().join("session.mcap");
     let recorded = capture(&path, 5, 100);
     let clock = VirtualClock::new();
     let mut r = replay(&path, ReplaySpeed::AsFastAsPossible, false, clock.clone());
@@ -184,23 +197,57 @@ fn set_threshold_rethresholds_raw_frames() {
 }
 
 #[test]
-fn a_truncated_recording_yields_every_whole_frame_then_a_clear_error() {
+fn a_fixture_replays_to_its_recorded_frames() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/peg-straight.mcap");
+    let session = read_session(&path).unwrap();
+    let recorded: Vec<_> = session
+        .records
+        .iter()
+        .filter_map(|r| match r {
+            Telemetry::Frame(f) => Some(f.clone()),
+            _ => None,
+        })
+        .collect();
+    assert!(recorded.len() > 10, "{}", recorded.len());
+    let clock = VirtualClock::new();
+    let mut r = ReplayScanner::new(config(&path), clock.clone()).unwrap();
+    let hello = r.configure().unwrap();
+    // a `reorient run` recording has no Hello: the default firmware's, 44×44
+    assert_eq!(
+        hello,
+        reorient_sensor::firmware::FirmwareConfig::default().hello(44, 44)
+    );
+    r.activate(ScanSettings::default()).unwrap();
+    let got = play(&mut r, &clock, usize::MAX);
+    assert_eq!(got.len(), recorded.len());
+    for ((f, _), rec) in got.iter().zip(&recorded) {
+        assert_eq!(
+            (f.seq, f.host_time_s, f.threshold),
+            (rec.seq, rec.t, rec.threshold)
+        );
+        // no device stamps: the stand-ins
+        assert_eq!((f.device_seq, f.device_time_s), (rec.seq as u16, rec.t));
+        assert_eq!(&f.raw, &rec.raw);
+        let bits: Vec<u8> = (0..f.taxel_count()).map(|k| u8::from(f.is_on(k))).collect();
+        assert_eq!(bits, rec.bits);
+    }
+    assert!(got.iter().any(|(f, _)| f.on_count() > 0));
+}
+
+#[test]
+fn a_truncated_recording_yields_every_whole_chunk_then_a_clear_error() {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("session.jsonl");
-    let recorded = capture(&path, 40, 100);
+    let path = dir.path().join("session.mcap");
+    // 300 raw frames at 100 Hz: several chunks (256 KiB or 1 s each)
+    let recorded = capture(&path, 300, 100);
     let bytes = std::fs::read(&path).unwrap();
-    std::fs::write(&path, &bytes[..bytes.len() - 500]).unwrap();
+    std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
     let options = RunOptions {
         settings: ScanSettings::default(),
         capacity: 1000,
         max_frames: None,
     };
-    let config = ReplayConfig {
-        path: path.to_str().unwrap().into(),
-        speed: ReplaySpeed::AsFastAsPossible,
-        looping: false,
-    };
-    let scanner = ReplayScanner::new(config, VirtualClock::new()).unwrap();
+    let scanner = ReplayScanner::new(config(&path), VirtualClock::new()).unwrap();
     let (outcome, events) = spawn(scanner, options).wait_keeping_events().unwrap();
     let frames: Vec<&Frame> = events
         .iter()
@@ -209,24 +256,24 @@ fn a_truncated_recording_yields_every_whole_frame_then_a_clear_error() {
             _ => None,
         })
         .collect();
-    assert_eq!(frames.len(), 39);
+    // about half the frames, a prefix of the recording, exactly as recorded
+    assert!(frames.len() > 60 && frames.len() < 240, "{}", frames.len());
     assert!(frames.iter().zip(&recorded).all(|(a, b)| *a == b));
-    let error = events.iter().find_map(|e| match e {
-        ScanEvent::Error(ScanError::Recording { line, reason, .. }) => {
-            Some((*line, reason.clone()))
-        }
-        _ => None,
-    });
-    let (line, reason) = error.expect("a recording error");
-    // the header is line 1, frames from line 2: the cut is in the 40th frame's line
-    assert_eq!(line, 41, "{reason}");
-    assert!(reason.contains("truncated"), "{reason}");
+    let reason = events
+        .iter()
+        .find_map(|e| match e {
+            ScanEvent::Error(ScanError::Recording { reason, .. }) => Some(reason.clone()),
+            _ => None,
+        })
+        .expect("a recording error");
+    assert!(reason.contains("cut off"), "{reason}");
+    assert!(
+        reason.contains(&format!("played the {} frames recovered", frames.len())),
+        "{reason}"
+    );
     // the run ends on that error, reported once
     assert!(
-        matches!(
-            &outcome.end,
-            RunEnd::Failed(ScanError::Recording { line: 41, .. })
-        ),
+        matches!(&outcome.end, RunEnd::Failed(ScanError::Recording { .. })),
         "{:?}",
         outcome.end
     );
@@ -237,38 +284,107 @@ fn a_truncated_recording_yields_every_whole_frame_then_a_clear_error() {
     assert_eq!(errors, 1);
 }
 
+#[track_caller]
+fn refused(path: &Path) -> ScanError {
+    ReplayScanner::new(config(path), VirtualClock::new())
+        .unwrap()
+        .configure()
+        .unwrap_err()
+}
+
 #[test]
 fn bad_recordings_are_refused_at_configure() {
     let dir = tempfile::tempdir().unwrap();
-    let config = |path: &Path| ReplayConfig {
-        path: path.to_str().unwrap().into(),
-        speed: ReplaySpeed::AsFastAsPossible,
-        looping: false,
-    };
-    let missing = dir.path().join("missing.jsonl");
-    let err = ReplayScanner::new(config(&missing), VirtualClock::new())
-        .unwrap()
-        .configure()
-        .unwrap_err();
+    let missing = dir.path().join("missing.mcap");
+    let err = refused(&missing);
     assert!(matches!(err, ScanError::NotFound { .. }), "{err}");
-    let garbage = dir.path().join("garbage.jsonl");
+
+    let garbage = dir.path().join("garbage.mcap");
     std::fs::write(&garbage, b"\x00\xffnot json\n").unwrap();
-    let err = ReplayScanner::new(config(&garbage), VirtualClock::new())
+    let err = refused(&garbage);
+    assert!(err.to_string().contains("not an MCAP file"), "{err}");
+
+    // the old interim format is refused as not MCAP
+    let jsonl = dir.path().join("old.jsonl");
+    std::fs::write(
+        &jsonl,
+        b"{\"format\":\"reorient-scan-fixture\",\"version\":1}\n",
+    )
+    .unwrap();
+    let err = refused(&jsonl);
+    assert!(err.to_string().contains("not an MCAP file"), "{err}");
+
+    // MCAP from another program
+    let foreign = dir.path().join("foreign.mcap");
+    {
+        let mut w = mcap::WriteOptions::new()
+            .library("other-recorder 2.0")
+            .create(std::io::BufWriter::new(
+                std::fs::File::create(&foreign).unwrap(),
+            ))
+            .unwrap();
+        let s = w.add_schema("sensor_msgs/Image", "ros2msg", b"").unwrap();
+        w.add_channel(s, "/camera/image", "cdr", &BTreeMap::new())
+            .unwrap();
+        w.finish().unwrap();
+    }
+    let err = refused(&foreign);
+    assert!(
+        err.to_string().contains("not a reorient recording"),
+        "{err}"
+    );
+
+    // a reorient recording without frames
+    let empty = dir.path().join("empty.mcap");
+    let hello = reorient_sensor::firmware::FirmwareConfig::default().hello(44, 44);
+    ScanRecorder::create(&empty, false, &hello, Metadata::new())
         .unwrap()
-        .configure()
-        .unwrap_err();
-    assert!(err.to_string().contains("line 1"), "{err}");
-    let small = dir.path().join("small.jsonl");
+        .finish()
+        .unwrap();
+    let err = refused(&empty);
+    assert!(err.to_string().contains("no frames"), "{err}");
+
+    // cut inside its one chunk of frames (20 frames: 0.19 s, about 110 kB before zstd)
+    let cut = dir.path().join("cut.mcap");
+    capture(&cut, 20, 100);
+    let bytes = std::fs::read(&cut).unwrap();
+    let frames_chunk = mcap_chunk_offsets(&bytes)[1];
+    std::fs::write(&cut, &bytes[..frames_chunk + 100]).unwrap();
+    let err = refused(&cut);
+    assert!(err.to_string().contains("no frames"), "{err}");
+    assert!(err.to_string().contains("cut off"), "{err}");
+
+    // a device that is not 44×44
+    let small = dir.path().join("small.mcap");
     let hello = reorient_sensor::firmware::FirmwareConfig::default().hello(32, 32);
-    FixtureWriter::new(File::create(&small).unwrap(), &hello).unwrap();
-    let err = ReplayScanner::new(config(&small), VirtualClock::new())
-        .unwrap()
-        .configure()
-        .unwrap_err();
+    let mut w = ScanRecorder::create(&small, false, &hello, Metadata::new()).unwrap();
+    w.write_frame(&Frame {
+        seq: 0,
+        device_seq: 0,
+        device_time_s: 0.0,
+        host_time_s: 0.0,
+        rows: 32,
+        cols: 32,
+        threshold: 27,
+        bits: vec![0; 128],
+        raw: None,
+    })
+    .unwrap();
+    w.finish().unwrap();
+    let err = refused(&small);
     assert!(
         matches!(err, ScanError::Dimensions { rows: 32, .. }),
         "{err}"
     );
+
+    // recordings are never overwritten without force
+    let again = ScanRecorder::create(&small, false, &hello, Metadata::new());
+    assert!(matches!(
+        again,
+        Err(reorient::record::RecordingError::Exists { .. })
+    ));
+    assert!(ScanRecorder::create(&small, true, &hello, Metadata::new()).is_ok());
+
     let bad_speed = ReplayConfig {
         speed: ReplaySpeed::Factor(0.0),
         ..config(&small)

@@ -44,7 +44,7 @@ use super::output::{emit, emit_json};
 ///   reorient calibrate threshold --method sweep --out sensor.toml
 ///   reorient calibrate threshold --method otsu --sensor serial:/dev/ttyUSB0 --json
 ///   reorient calibrate creep --duration 900 --out sensor.toml --force
-///   reorient calibrate creep --sensor replay:hold.jsonl --per-taxel
+///   reorient calibrate creep --sensor replay:hold.mcap --per-taxel
 ///   reorient calibrate creep --sensor parallel:sim --comparator --duration 60 --rate 20
 ///   reorient calibrate show sensor.toml
 #[derive(Debug, Args)]

@@ -2,16 +2,14 @@
 //! and print their statistics; optionally record them. Argument handling and printing
 //! only; the acquisition is `reorient::scan`.
 
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow, bail};
 use clap::{Args, ValueEnum};
+use reorient::record::{Metadata, ScanRecorder};
 use reorient::scan::frame::packed;
 use reorient::scan::lifecycle::DEFAULT_THRESHOLD;
 use reorient::scan::replay::ReplaySpeed;
-use reorient::scan::replay::fixture::FixtureWriter;
 use reorient::scan::runner::{RunEnd, RunOptions, spawn};
 use reorient::scan::select::{SelectOptions, build_scanner};
 use reorient::scan::spec::SensorSpec;
@@ -36,8 +34,10 @@ use super::output::{emit, emit_json};
 ///                         through a GPIO chip (gpiochipN; build with --features gpio)
 ///   parallel:ppdev:DEV    … through a PC parallel port (/dev/parportN; --features ppdev)
 ///   parallel:sim          … through the simulated port (the array model behind the lines)
-///   replay:FILE           a recording made with --record (docs/fixtures.md), at the
-///                         recorded timing × --speed, or --fast; --loop to repeat
+///   replay:FILE           an MCAP recording with frames (docs/recording.md): one made
+///                         with --record, by `reorient run --record`, or a fixture
+///                         (fixtures/*.mcap); at the recorded timing × --speed, or
+///                         --fast; --loop to repeat
 ///
 /// It prints: frames received, the rate achieved, taxels on (mean, min, max), the link's
 /// damaged and lost messages, reboots, disconnects and reconnects (a serial scanner
@@ -48,8 +48,9 @@ use super::output::{emit, emit_json};
 ///
 /// Examples:
 ///   reorient scan --frames 200 --rate 500
-///   reorient scan --sensor serial:/dev/pts/3@1000000 --rate 200 --record session.jsonl
-///   reorient scan --sensor replay:session.jsonl --fast --json
+///   reorient scan --sensor serial:/dev/pts/3@1000000 --rate 200 --record session.mcap
+///   reorient scan --sensor replay:session.mcap --fast --json
+///   reorient scan --sensor replay:fixtures/peg-straight.mcap --frames 1000
 ///   reorient scan --sensor parallel:sim --rate 1000 --threshold 40
 #[derive(Debug, Args)]
 #[command(verbatim_doc_comment)]
@@ -81,10 +82,16 @@ pub struct ScanArgs {
     /// Seed of the simulated array's gain spread and read noise (sim, parallel:sim).
     #[arg(long, default_value_t = 0, value_name = "N")]
     pub seed: u64,
-    /// Record every frame to FILE in the fixture format (a new file; an existing one is
-    /// never overwritten). Each frame is flushed as it is written.
+    /// Record every frame to FILE as MCAP (docs/recording.md): the frames on
+    /// /tactile/frame, /tactile/bits (and /tactile/raw in raw mode), the device's stamps
+    /// on /tactile/device, its Hello as the `device` metadata. An existing file is never
+    /// overwritten without --force. Written in chunks of at most 1 s, each flushed whole:
+    /// a crash loses at most the last one.
     #[arg(long, value_name = "FILE")]
     pub record: Option<PathBuf>,
+    /// With --record: overwrite FILE if it exists.
+    #[arg(long, requires = "record")]
+    pub force: bool,
     /// Replay: the recorded timing divided by this factor (2 = twice as fast).
     #[arg(long, default_value_t = 1.0, value_name = "FACTOR",
           value_parser = super::parse::finite_number, conflicts_with = "fast")]
@@ -116,9 +123,10 @@ pub fn run(args: ScanArgs) -> anyhow::Result<()> {
     }
     if let Some(path) = &args.record
         && path.exists()
+        && !args.force
     {
         bail!(
-            "--record {}: the file exists; choose a new name (a recording is never overwritten)",
+            "--record {}: the file exists; choose a new name or give --force (a recording is never overwritten without it)",
             path.display()
         );
     }
@@ -188,14 +196,24 @@ pub fn run(args: ScanArgs) -> anyhow::Result<()> {
         }
         if let Some(path) = &args.record
             && record_error.is_none()
-            && let Err(e) = record(path, &event, &mut recorder)
+            && let Err(e) = record(path, &args, &settings, &event, &mut recorder)
         {
-            // stop safely: every frame recorded so far is already flushed
+            // stop safely: every chunk closed so far is already on disk
             record_error = Some(e);
             run.request_stop();
         }
     }
     let outcome = run.wait()?;
+    if let (Some(writer), Some(path)) = (recorder, &args.record) {
+        let closed = writer
+            .finish()
+            .with_context(|| format!("--record {}", path.display()));
+        if let Err(e) = closed
+            && record_error.is_none()
+        {
+            record_error = Some(e);
+        }
+    }
     let summary = builder.finish(&outcome);
     let failure = match (&outcome.end, record_error) {
         (_, Some(e)) => Some(e),
@@ -263,18 +281,30 @@ fn warn_if_other_device(calibration: &Calibration, path: &Path, hello: &Hello) {
     }
 }
 
-/// Write `event` to the recording (opened at the device's Hello).
+/// Write `event` to the recording (opened at the device's Hello, with the command's
+/// settings as the `config` metadata).
 fn record(
-    path: &PathBuf,
+    path: &Path,
+    args: &ScanArgs,
+    settings: &ScanSettings,
     event: &ScanEvent,
-    recorder: &mut Option<FixtureWriter<BufWriter<File>>>,
+    recorder: &mut Option<ScanRecorder>,
 ) -> anyhow::Result<()> {
     match event {
         ScanEvent::Connected { hello, .. } if recorder.is_none() => {
-            let file = File::create_new(path)
-                .with_context(|| format!("--record {}: cannot create it", path.display()))?;
+            let config = serde_json::json!({
+                "command": "scan",
+                "sensor": args.sensor,
+                "rate_hz": settings.rate_hz,
+                "mode": format!("{:?}", args.mode).to_lowercase(),
+                "threshold": settings.threshold,
+                "seed": args.seed,
+            });
+            let extra = Metadata::new()
+                .with_json("config", &config)
+                .map_err(|e| anyhow!(e))?;
             *recorder = Some(
-                FixtureWriter::new(BufWriter::new(file), hello)
+                ScanRecorder::create(path, args.force, hello, extra)
                     .with_context(|| format!("--record {}", path.display()))?,
             );
         }

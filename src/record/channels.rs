@@ -30,6 +30,9 @@ pub enum Channel {
     Truth,
     Status,
     Stopped,
+    /// The device's own stamp of a frame (its wire sequence number and clock); written by
+    /// `reorient scan --record` only, so it is not one of [`Channel::ALL`].
+    Device,
 }
 
 impl Channel {
@@ -58,6 +61,7 @@ impl Channel {
             Channel::Truth => "/world/truth",
             Channel::Status => "/status",
             Channel::Stopped => "/supervisor/stopped",
+            Channel::Device => "/tactile/device",
         }
     }
 
@@ -72,13 +76,19 @@ impl Channel {
             Channel::Truth => "reorient.Truth",
             Channel::Status => "reorient.Status",
             Channel::Stopped => "reorient.Stopped",
+            Channel::Device => "reorient.DeviceStamp",
         }
     }
+
+    /// The channels a recording may hold besides [`Channel::ALL`] (which every recording
+    /// declares, and the reader requires).
+    pub const OPTIONAL: [Channel; 1] = [Channel::Device];
 
     /// The channel recorded on `topic` with schema `schema`, if it is one of ours.
     pub fn of(topic: &str, schema: &str) -> Option<Channel> {
         Channel::ALL
             .into_iter()
+            .chain(Channel::OPTIONAL)
             .find(|c| c.topic() == topic && c.schema_name() == schema)
     }
 
@@ -94,6 +104,7 @@ impl Channel {
             Channel::Truth => truth_schema(),
             Channel::Status => status_schema(),
             Channel::Stopped => stopped_schema(),
+            Channel::Device => device_schema(),
         };
         if let Some(map) = schema.as_object_mut() {
             map.insert("title".into(), self.schema_name().into());
@@ -162,6 +173,22 @@ fn frame_schema() -> Value {
             ("cols", integer()),
             ("threshold", integer()),
             ("has_raw", boolean()),
+        ],
+    )
+}
+
+fn device_schema() -> Value {
+    strict(
+        "The device's stamp of a frame recorded by `reorient scan --record`: same log time \
+         and sequence as the frame's /tactile/frame message",
+        &[
+            time_field("s on the host's clock (the frame's t)"),
+            ("seq", integer()),
+            ("device_seq", integer()),
+            (
+                "device_time_s",
+                json!({"type": "number", "description": "start of the scan, s on the device's clock"}),
+            ),
         ],
     )
 }
@@ -538,7 +565,7 @@ mod tests {
 
     #[test]
     fn topics_and_schema_names_identify_each_channel() {
-        for c in Channel::ALL {
+        for c in Channel::ALL.into_iter().chain(Channel::OPTIONAL) {
             assert_eq!(Channel::of(c.topic(), c.schema_name()), Some(c));
             assert_eq!(c.schema()["title"], c.schema_name());
         }

@@ -43,6 +43,20 @@ pub struct FrameStamp {
     pub has_raw: bool,
 }
 
+/// The `/tactile/device` message: the device's stamp of a frame (`reorient scan
+/// --record`), tied to the frame by log time and sequence.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DeviceStamp {
+    /// The frame's `t` (the host's receive time).
+    pub t: f64,
+    pub seq: u64,
+    /// The device's wire sequence number of the frame.
+    pub device_seq: u16,
+    /// When the device started the frame's scan, s on its clock.
+    pub device_time_s: f64,
+}
+
 /// A `foxglove.RawImage` message.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RawImage {
@@ -217,7 +231,9 @@ pub fn decode_record(channel: Channel, data: &[u8]) -> Result<Option<Telemetry>,
         Channel::Truth => Telemetry::Truth(parse(data)?),
         Channel::Status => Telemetry::Status(parse(data)?),
         Channel::Stopped => Telemetry::Stopped(parse(data)?),
-        Channel::Frame | Channel::Bits | Channel::Raw | Channel::PoseOverlay => return Ok(None),
+        Channel::Frame | Channel::Bits | Channel::Raw | Channel::PoseOverlay | Channel::Device => {
+            return Ok(None);
+        }
     }))
 }
 

@@ -9,6 +9,8 @@
 //!   own thread from a telemetry subscription;
 //! - [`metadata`]: the session's metadata records (config, calibration);
 //! - [`reader`]: [`read_session`], tolerant of a file cut off mid-recording;
+//! - [`scan`]: scanner sessions (`reorient scan --record`, the `replay:FILE` backend):
+//!   the device's Hello and stamps beside the frames;
 //! - [`reprocess`]: the pose and state estimation re-run on the recorded frames and
 //!   compared with what was recorded.
 
@@ -19,12 +21,14 @@ pub mod overlay;
 pub mod reader;
 pub mod recorder;
 pub mod reprocess;
+pub mod scan;
 pub mod writer;
 
 pub use channels::Channel;
 pub use metadata::Metadata;
 pub use reader::{ChannelInfo, Session, Truncation, read_session, read_session_bytes};
 pub use recorder::{Recorder, RecorderHandle};
+pub use scan::{ScanRecorder, ScannerFrames, scanner_frames};
 pub use writer::{RecordingSummary, SessionWriter};
 
 /// What went wrong with a recording, naming the file.

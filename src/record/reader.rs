@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use super::RecordingError;
 use super::channels::Channel;
-use super::encode::{FrameStamp, decode_image, decode_record};
+use super::encode::{DeviceStamp, FrameStamp, decode_image, decode_record};
 use super::metadata::Metadata;
 use crate::runtime::Telemetry;
 use crate::runtime::stream::FrameRecord;
@@ -41,6 +41,9 @@ pub struct Session {
     pub truncation: Option<Truncation>,
     /// Frames left out because some of their parts were lost.
     pub incomplete_frames: u64,
+    /// The device's stamps of the frames, in time order, when the recording has the
+    /// optional `/tactile/device` channel (`reorient scan --record`).
+    pub device_stamps: Vec<DeviceStamp>,
 }
 
 /// A channel of the file.
@@ -312,7 +315,7 @@ fn assemble(
             schema: missing.schema_name().to_owned(),
         });
     }
-    let (records, incomplete_frames) = decode_messages(&scan, &ours, name)?;
+    let (records, incomplete_frames, device_stamps) = decode_messages(&scan, &ours, name)?;
     Ok(Session {
         records,
         metadata: scan.metadata,
@@ -321,6 +324,7 @@ fn assemble(
         channels,
         truncation,
         incomplete_frames,
+        device_stamps,
     })
 }
 
@@ -329,7 +333,7 @@ fn decode_messages(
     scan: &Scan,
     ours: &HashMap<u16, Channel>,
     name: &str,
-) -> Result<(Vec<Telemetry>, u64), RecordingError> {
+) -> Result<(Vec<Telemetry>, u64, Vec<DeviceStamp>), RecordingError> {
     let bad = |m: &RawMessage, topic: &str, reason: String| RecordingError::BadMessage {
         path: name.to_owned(),
         topic: topic.to_owned(),
@@ -355,10 +359,17 @@ fn decode_messages(
     }
     let mut records = Vec::new();
     let mut incomplete = 0;
+    let mut stamps = Vec::new();
     for m in &scan.messages {
         let Some(&channel) = ours.get(&m.channel_id) else {
             continue;
         };
+        if channel == Channel::Device {
+            let stamp: DeviceStamp = serde_json::from_slice(&m.data)
+                .map_err(|e| bad(m, channel.topic(), e.to_string()))?;
+            stamps.push(stamp);
+            continue;
+        }
         if channel != Channel::Frame {
             if let Some(r) =
                 decode_record(channel, &m.data).map_err(|e| bad(m, channel.topic(), e))?
@@ -400,5 +411,6 @@ fn decode_messages(
         }));
     }
     records.sort_by(|a, b| a.time().total_cmp(&b.time()));
-    Ok((records, incomplete))
+    stamps.sort_by(|a, b| a.t.total_cmp(&b.t));
+    Ok((records, incomplete, stamps))
 }

@@ -24,9 +24,11 @@ use serde::Serialize;
 
 use super::RecordingError;
 use super::channels::{Channel, MESSAGE_ENCODING, SCHEMA_ENCODING};
-use super::encode::encode;
+use super::encode::{DeviceStamp, encode, log_time_ns};
 use super::metadata::{Metadata, RECORDER_RECORD, REORIENT_RECORD};
 use crate::runtime::Telemetry;
+use crate::runtime::stream::FrameRecord;
+use crate::scan::Frame;
 
 /// A chunk is closed once its messages pass this many bytes (uncompressed).
 pub const CHUNK_BYTES: usize = 256 * 1024;
@@ -69,6 +71,16 @@ impl SessionWriter<BufWriter<File>> {
         force: bool,
         metadata: &Metadata,
     ) -> Result<Self, RecordingError> {
+        Self::create_with(path, force, metadata, &[])
+    }
+
+    /// [`Self::create`] declaring `extra` channels (of [`Channel::OPTIONAL`]) too.
+    pub fn create_with(
+        path: impl AsRef<Path>,
+        force: bool,
+        metadata: &Metadata,
+        extra: &[Channel],
+    ) -> Result<Self, RecordingError> {
         let path = path.as_ref();
         let shown = path.display().to_string();
         let opened = if force {
@@ -85,7 +97,7 @@ impl SessionWriter<BufWriter<File>> {
                 reason: e.to_string(),
             },
         })?;
-        let mut writer = Self::new(BufWriter::new(file), metadata, &shown)?;
+        let mut writer = Self::new_with(BufWriter::new(file), metadata, &shown, extra)?;
         writer.summary.path = Some(path.to_path_buf());
         Ok(writer)
     }
@@ -94,6 +106,16 @@ impl SessionWriter<BufWriter<File>> {
 impl<W: Write + Seek> SessionWriter<W> {
     /// Start a recording on `out`; `what` names it in errors.
     pub fn new(out: W, metadata: &Metadata, what: &str) -> Result<Self, RecordingError> {
+        Self::new_with(out, metadata, what, &[])
+    }
+
+    /// [`Self::new`] declaring `extra` channels (of [`Channel::OPTIONAL`]) too.
+    pub fn new_with(
+        out: W,
+        metadata: &Metadata,
+        what: &str,
+        extra: &[Channel],
+    ) -> Result<Self, RecordingError> {
         let options = WriteOptions::new()
             .profile(PROFILE)
             .library(format!("reorient {}", env!("CARGO_PKG_VERSION")))
@@ -105,7 +127,7 @@ impl<W: Write + Seek> SessionWriter<W> {
         let fail = mcap_error(what);
         let mut mcap = options.create(out).map_err(&fail)?;
         let mut ids = BTreeMap::new();
-        for channel in Channel::ALL {
+        for &channel in Channel::ALL.iter().chain(extra) {
             let schema = serde_json::to_vec(&channel.schema()).map_err(|e| fail_text(what, e))?;
             let schema_id = mcap
                 .add_schema(channel.schema_name(), SCHEMA_ENCODING, &schema)
@@ -186,6 +208,49 @@ impl<W: Write + Seek> SessionWriter<W> {
             self.close_chunk()?;
         }
         Ok(())
+    }
+
+    /// Append a frame as a scanner delivered it: its device stamp on `/tactile/device`,
+    /// then the frame's record at `t` = its host time. The writer must have been created
+    /// with [`Channel::Device`]. The stamp goes first so that the chunk, which may close
+    /// after the record, never separates it from its frame.
+    pub fn write_scan_frame(&mut self, frame: &Frame) -> Result<(), RecordingError> {
+        let Some(&channel_id) = self.ids.get(&Channel::Device) else {
+            return Err(RecordingError::Encode {
+                path: self.what.clone(),
+                reason: "the recording was created without the /tactile/device channel".into(),
+            });
+        };
+        let stamp = DeviceStamp {
+            t: frame.host_time_s,
+            seq: frame.seq,
+            device_seq: frame.device_seq,
+            device_time_s: frame.device_time_s,
+        };
+        let data = serde_json::to_vec(&stamp).map_err(|e| RecordingError::Encode {
+            path: self.what.clone(),
+            reason: e.to_string(),
+        })?;
+        let log_time = log_time_ns(frame.host_time_s);
+        let header = MessageHeader {
+            channel_id,
+            sequence: frame.seq as u32,
+            log_time,
+            publish_time: log_time,
+        };
+        self.mcap
+            .write_to_known_channel(&header, &data)
+            .map_err(mcap_error(&self.what))?;
+        self.pending_bytes += data.len();
+        *self
+            .summary
+            .messages
+            .entry(Channel::Device.topic().to_owned())
+            .or_insert(0) += 1;
+        self.write(&Telemetry::Frame(FrameRecord::of_frame(
+            frame,
+            frame.host_time_s,
+        )))
     }
 
     /// Close the open chunk and flush it to the file.

@@ -50,12 +50,8 @@ pub enum ScanError {
     Io { path: String, reason: String },
     #[error("array model: {0}")]
     Array(String),
-    #[error("recording {path}, line {line}: {reason}")]
-    Recording {
-        path: String,
-        line: usize,
-        reason: String,
-    },
+    #[error("recording {path}: {reason}")]
+    Recording { path: String, reason: String },
     #[error("digital port {port}: {reason}")]
     Port { port: String, reason: String },
     #[error("firmware core: {0}")]

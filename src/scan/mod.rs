@@ -15,7 +15,7 @@
 //! - Backends: [`sim`] (the array model of `reorient-sensor` rendering caller-supplied
 //!   contacts), [`serial`] (the wire protocol over a serial port), [`parallel`] (the
 //!   thesis's scanning electronics driven from the host through a digital port, appendix
-//!   A2.3), [`replay`] (a recording, docs/fixtures.md).
+//!   A2.3), [`replay`] (an MCAP recording, docs/fixtures.md).
 //! - [`spec`]: the `--sensor` syntax that picks a backend.
 //! - [`procedure`]: driving a scanner for calibration (frames past other events, a
 //!   threshold sweep).

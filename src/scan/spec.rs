@@ -6,7 +6,7 @@
 //!   just `gpiochipN`), feature `gpio`;
 //! - `parallel:ppdev:DEV`: … on a PC parallel port (`/dev/parportN`), feature `ppdev`;
 //! - `parallel:sim`: … on the simulated port (the array model behind the digital lines);
-//! - `replay:FILE`: a recording in the fixture format of docs/fixtures.md.
+//! - `replay:FILE`: an MCAP recording with frames (docs/fixtures.md, docs/recording.md).
 
 use super::ScanError;
 
@@ -113,9 +113,9 @@ mod tests {
             }
         );
         assert_eq!(
-            SensorSpec::parse("replay:a.jsonl").unwrap(),
+            SensorSpec::parse("replay:a.mcap").unwrap(),
             SensorSpec::Replay {
-                path: "a.jsonl".into()
+                path: "a.mcap".into()
             }
         );
     }

@@ -56,3 +56,18 @@ pub fn number(value: &serde_json::Value, key: &str) -> f64 {
         .as_f64()
         .unwrap_or_else(|| panic!("`{key}` is a number in {value}"))
 }
+
+/// Where an MCAP file's chunks start (top-level records after the 8 magic bytes: opcode
+/// u8, length u64 little-endian, body), to cut a recording as a crash would.
+pub fn mcap_chunk_offsets(bytes: &[u8]) -> Vec<usize> {
+    let mut at = 8;
+    let mut chunks = Vec::new();
+    while at + 9 <= bytes.len() {
+        if bytes[at] == 0x06 {
+            chunks.push(at);
+        }
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap());
+        at += 9 + len as usize;
+    }
+    chunks
+}
