@@ -121,7 +121,13 @@ pub fn run_controller(parts: ControllerParts, inputs: ControllerInputs) -> RunSu
             },
             recv(posed) -> frame => match frame {
                 Ok(frame) => c.cycle(&frame),
-                Err(_) => c.sensor_fault("the pose stage ended".into()),
+                // The scanner sends its fault before it lets go of the frames, so a fault
+                // that ended the pose stage is already waiting: report it, not its echo.
+                Err(_) => c.sensor_fault(
+                    faults
+                        .try_recv()
+                        .unwrap_or_else(|_| "the pose stage ended".into()),
+                ),
             },
             recv(faults) -> fault => match fault {
                 Ok(fault) => c.sensor_fault(fault),
