@@ -1,5 +1,6 @@
 //! Faults in the lockstep simulation end in a safe stop with a stated reason: a target
-//! off the pad, a loop whose gains have the wrong sign. (Faults over the serial links — a sensor
+//! off the pad, a loop whose gains have the wrong sign, a push that carries the peg's end
+//! into the grasp. (Faults over the serial links — a sensor
 //! hung up, a board rebooting — are in tests/runtime_pipeline.rs.)
 
 use reorient::control::Gains;
@@ -80,4 +81,36 @@ fn wrong_sign_gains_end_in_a_stated_safe_stop() {
         Some(Telemetry::Stopped(s)) => assert_eq!(s.reason, summary.stop_reason),
         other => panic!("the stream must end with the stop, not {other:?}"),
     }
+}
+
+#[test]
+fn a_push_that_carries_the_end_into_the_grasp_is_stopped_by_the_world() {
+    // The planner keeps the pushed end a margin outside the jaw; with the margin removed
+    // and a target 0.01 mm short of the pad's edge, the tactile estimate's error (seed 1)
+    // lets the sequencer push the end onto the pad: the world refuses the step and the
+    // run stops with the reason, the stream ending with it.
+    let mut config = PegSimConfig {
+        sensing: Sensing::Tactile(SimConfig::seeded(1)),
+        ..PegSimConfig::default()
+    };
+    config.reorient.strategy = Strategy::OneStep;
+    config.reorient.grasp_margin = 0.0;
+    config.reorient.position_tolerance = 0.05;
+    config.supervisor.position_tolerance_mm = 0.05;
+    config.target = Pose::new(
+        config.start.position.x + 10.15,
+        config.start.position.y,
+        0.0,
+    );
+    let mut sim = PegSim::new(config).unwrap();
+    let sub = sim.telemetry.subscribe(1 << 18);
+    let summary = sim.run();
+    match &summary.stop_reason {
+        StopReason::WorkspaceLimit { message } => assert!(message.contains("grasp"), "{message}"),
+        other => panic!("expected the world's refusal, got {other:?}"),
+    }
+    let records: Vec<Telemetry> = sub.receiver.try_iter().collect();
+    assert!(
+        matches!(records.last(), Some(Telemetry::Stopped(s)) if s.reason == summary.stop_reason)
+    );
 }
