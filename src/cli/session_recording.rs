@@ -84,3 +84,43 @@ pub fn dashboard_toggle(
         Ok(shown)
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use reorient::record::reader::read_session;
+    use reorient::runtime::StopReason;
+    use reorient::runtime::TelemetryBus;
+    use reorient::runtime::stream::StoppedRecord;
+
+    fn stop(t: f64) -> Telemetry {
+        Telemetry::Stopped(StoppedRecord {
+            t,
+            reason: StopReason::EmergencyStop,
+        })
+    }
+
+    #[test]
+    fn the_record_key_writes_what_came_while_recording_into_a_new_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut bus = TelemetryBus::new();
+        let tap = bus.subscribe(RECORDER_CAPACITY);
+        let mut toggle = dashboard_toggle(dir.path().to_path_buf(), Metadata::new(), tap);
+        assert!(toggle(false).is_err(), "not recording yet");
+        bus.publish(&stop(0.5)); // before the recording: not in it
+        let started = toggle(true).unwrap();
+        assert!(toggle(true).is_err(), "already recording");
+        bus.publish(&stop(1.0));
+        bus.publish(&stop(2.0));
+        let done = toggle(false).unwrap();
+        assert!(done.contains("recorded 2 records"), "{started} / {done}");
+        let file = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .find(|p| p.extension().is_some_and(|x| x == "mcap"))
+            .expect("a session file");
+        let session = read_session(&file).unwrap();
+        let times: Vec<f64> = session.records.iter().map(Telemetry::time).collect();
+        assert_eq!(times, vec![1.0, 2.0]);
+    }
+}
