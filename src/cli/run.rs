@@ -13,7 +13,7 @@ use reorient::runtime::settings::RunSettings;
 use reorient::runtime::table_sim::{TablePath, TableSimConfig, run_table_experiment};
 use reorient::runtime::targets::seeded_target;
 use reorient::scan::sim::SimConfig;
-use reorient::scan::spec::DEFAULT_BAUD;
+use reorient::scan::spec;
 use reorient::tactile::calibration::{Calibration, load_calibration};
 use reorient_sensor::emulator::faults::FaultSpec;
 use serde::Serialize;
@@ -158,22 +158,12 @@ enum Backends {
     Pipeline(Box<(SensorBackend, BoardBackend)>),
 }
 
-/// `serial:PATH[@BAUD]` → (path, baud).
+/// `serial:PATH[@BAUD]` → (path, baud), the scanner's syntax for both devices.
 fn serial_device(text: &str, flag: &str) -> anyhow::Result<Option<(String, u32)>> {
-    let Some(rest) = text.strip_prefix("serial:") else {
-        return Ok(None);
-    };
-    let (path, baud) = match rest.rsplit_once('@') {
-        Some((path, baud)) => match baud.parse::<u32>() {
-            Ok(b) if b >= 300 => (path, b),
-            _ => bail!("{flag} `{text}`: baud `{baud}` is not a rate ≥ 300"),
-        },
-        None => (rest, DEFAULT_BAUD),
-    };
-    if path.is_empty() {
-        bail!("{flag} `{text}`: the serial path is missing");
+    match spec::serial_device(text, flag)? {
+        Some((path, _)) if path.is_empty() => bail!("{flag} `{text}`: the serial path is missing"),
+        device => Ok(device),
     }
-    Ok(Some((path.to_owned(), baud)))
 }
 
 /// `emulated[:FAULTS]` → the fault spec.

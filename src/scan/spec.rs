@@ -13,6 +13,27 @@ use super::ScanError;
 /// The default line rate of `serial:PATH`, the sensor emulator's default.
 pub const DEFAULT_BAUD: u32 = 115_200;
 
+/// `serial:PATH[@BAUD]` → `Some((PATH, BAUD))` (BAUD default [`DEFAULT_BAUD`], at least
+/// 300); `None` for any other text. `flag` names the option in the error. The path may be
+/// empty: callers say what it should have been.
+pub fn serial_device(text: &str, flag: &str) -> Result<Option<(String, u32)>, ScanError> {
+    let Some(rest) = text.strip_prefix("serial:") else {
+        return Ok(None);
+    };
+    let (path, baud) = match rest.rsplit_once('@') {
+        Some((path, baud)) => match baud.parse::<u32>() {
+            Ok(b) if b >= 300 => (path, b),
+            _ => {
+                return Err(ScanError::Setting(format!(
+                    "{flag} `{text}`: baud `{baud}` is not a rate ≥ 300"
+                )));
+            }
+        },
+        None => (rest, DEFAULT_BAUD),
+    };
+    Ok(Some((path.to_owned(), baud)))
+}
+
 /// A parsed `--sensor` value.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum SensorSpec {
@@ -43,21 +64,10 @@ impl SensorSpec {
         if text == "parallel:sim" {
             return Ok(SensorSpec::ParallelSim);
         }
-        if let Some(rest) = text.strip_prefix("serial:") {
-            let (path, baud) = match rest.rsplit_once('@') {
-                Some((path, baud)) => {
-                    let baud = baud
-                        .parse::<u32>()
-                        .ok()
-                        .filter(|b| *b >= 300)
-                        .ok_or_else(|| bad(&format!("baud `{baud}` is not a rate ≥ 300")))?;
-                    (path, baud)
-                }
-                None => (rest, DEFAULT_BAUD),
-            };
+        if let Some(device) = serial_device(text, "--sensor")? {
             return Ok(SensorSpec::Serial {
-                path: nonempty(path, "the serial path")?,
-                baud,
+                path: nonempty(&device.0, "the serial path")?,
+                baud: device.1,
             });
         }
         if let Some(chip) = text.strip_prefix("parallel:gpio:") {
