@@ -1,6 +1,8 @@
 //! Pose extraction per 44×44 frame (issue 6 target: under 20 µs for the full fusion):
 //! cleanup + moments, cleanup + edges + Hough pairing, and the full fused estimate, on
-//! synthetic frames of both pegs at random poses (the accuracy test's renderer).
+//! synthetic frames of both pegs at random poses (the accuracy test's renderer); and the
+//! fused estimate on the same frames with 1 % of the taxels flipped, where no footprint
+//! reproduces the frame and the model fit runs.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use reorient::tactile::{ContactImage, PoseConfig, PoseMethod, estimate_pose};
@@ -9,7 +11,7 @@ use std::hint::black_box;
 #[path = "../tests/common/synthetic_frames.rs"]
 mod synthetic_frames;
 
-use synthetic_frames::{PEGS, random_poses, render_frame};
+use synthetic_frames::{PEGS, SplitMix64, flip_taxels, random_poses, render_frame};
 
 fn frames() -> Vec<ContactImage> {
     PEGS.iter()
@@ -43,6 +45,19 @@ fn bench_pose(c: &mut Criterion) {
             })
         });
     }
+    let mut rng = SplitMix64(0xF11B);
+    let flipped: Vec<ContactImage> = frames
+        .iter()
+        .map(|f| flip_taxels(f, 19, &mut rng))
+        .collect();
+    let config = PoseConfig::default();
+    let mut k = 0;
+    group.bench_function("fused_1pct_flipped", |b| {
+        b.iter(|| {
+            k = (k + 1) % flipped.len();
+            black_box(estimate_pose(black_box(&flipped[k]), &config).ok())
+        })
+    });
     group.finish();
 }
 

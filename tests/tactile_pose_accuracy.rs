@@ -63,7 +63,7 @@ struct Errors {
 /// Taxels where sampling `footprint` at the centres differs from `frame`.
 fn taxels_unexplained(frame: &ContactImage, footprint: &Footprint) -> usize {
     let sampled = ContactImage::from_fn(|r, c| footprint.contains(taxel_centre(r, c)));
-    let pairs = sampled.bits().iter().zip(frame.bits());
+    let pairs = sampled.bits().into_iter().zip(frame.bits());
     pairs.filter(|(a, b)| a != b).count()
 }
 

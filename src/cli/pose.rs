@@ -61,6 +61,8 @@ pub fn run(args: &PoseArgs) -> Result<()> {
     let peg = args.peg.as_deref().map(parse_peg).transpose()?;
     let config = PoseConfig {
         peg_width: peg.map(|p| p.width),
+        // The output has a `hough_angle_deg` for every frame; the fused pose is the same.
+        report_hough: true,
         ..PoseConfig::default()
     };
     let threshold = args

@@ -5,6 +5,8 @@
 //! a comparator-only device carries bits only; a frame from a device with an A/D converter
 //! also carries the raw 8-bit levels, which the moments use as weights (appendix 2.2).
 
+use std::sync::Arc;
+
 use crate::mechanics::geometry::Vec2;
 pub use crate::mechanics::region::grid::{PAD_PITCH_MM, PAD_TAXELS};
 
@@ -26,17 +28,25 @@ pub enum ImageError {
 }
 
 /// One thresholded frame: which taxels are in contact, and the raw levels if known.
+///
+/// The bits are held as one 44-bit mask per row (bit c of row r is taxel (r, c)): every
+/// stage of the pose (cleanup, edge mask, band searches, moments) works on 44 taxels at a
+/// time, so the masks are the representation, not a view built per stage. The raw levels
+/// are shared (`Arc`): the cleaned image the stages pass along keeps them without a copy.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct ContactImage {
-    bits: Vec<bool>,
-    raw: Option<Vec<u8>>,
+    rows: [u64; PAD_TAXELS],
+    raw: Option<Arc<[u8]>>,
 }
 
 impl ContactImage {
     /// A bit image from row-major contact flags.
     pub fn from_bits(bits: Vec<bool>) -> Result<Self, ImageError> {
         check_length(bits.len())?;
-        Ok(Self { bits, raw: None })
+        Ok(Self {
+            rows: rows_from_fn(|r, c| bits[r * PAD_TAXELS + c]),
+            raw: None,
+        })
     }
 
     /// A raw image: `levels` row-major, a taxel in contact when its level is at least
@@ -44,61 +54,54 @@ impl ContactImage {
     pub fn from_raw(levels: Vec<u8>, threshold: u8) -> Result<Self, ImageError> {
         check_length(levels.len())?;
         let threshold = threshold.max(1);
-        let bits = levels.iter().map(|&l| l >= threshold).collect();
         Ok(Self {
-            bits,
-            raw: Some(levels),
+            rows: rows_from_fn(|r, c| levels[r * PAD_TAXELS + c] >= threshold),
+            raw: Some(levels.into()),
         })
     }
 
     /// A bit image with taxel (r, c) in contact when `contact(r, c)`.
-    pub fn from_fn(mut contact: impl FnMut(usize, usize) -> bool) -> Self {
-        let bits = (0..TAXEL_COUNT)
-            .map(|k| contact(k / PAD_TAXELS, k % PAD_TAXELS))
-            .collect();
-        Self { bits, raw: None }
+    pub fn from_fn(contact: impl FnMut(usize, usize) -> bool) -> Self {
+        Self {
+            rows: rows_from_fn(contact),
+            raw: None,
+        }
     }
 
-    /// The same image with other contact flags (the raw levels kept).
-    pub(crate) fn with_bits(&self, bits: Vec<bool>) -> Self {
-        debug_assert_eq!(bits.len(), TAXEL_COUNT);
+    /// A bit image from one 44-bit mask per row (bits above 43 are ignored).
+    pub fn from_row_masks(rows: [u64; PAD_TAXELS]) -> Self {
         Self {
-            bits,
-            raw: self.raw.clone(),
+            rows: rows.map(|m| m & ROW_MASK),
+            raw: None,
         }
     }
 
     /// Whether taxel (r, c) is in contact; false outside the pad.
     #[inline]
     pub fn is_contact(&self, r: isize, c: isize) -> bool {
-        inside_pad(r, c) && self.bits[r as usize * PAD_TAXELS + c as usize]
+        inside_pad(r, c) && self.rows[r as usize] >> c & 1 == 1
     }
 
-    /// The row-major contact flags.
     /// The bits as one 44-bit mask per row (bit c is column c): the form the cleanup,
     /// the edge mask and the band searches work on, 44 taxels at a time.
+    #[inline]
     pub fn row_masks(&self) -> [u64; PAD_TAXELS] {
-        let mut rows = [0u64; PAD_TAXELS];
-        for (row, bits) in rows.iter_mut().zip(self.bits.chunks_exact(PAD_TAXELS)) {
-            *row = bits
-                .iter()
-                .enumerate()
-                .fold(0, |m, (c, &b)| m | (u64::from(b) << c));
-        }
-        rows
+        self.rows
     }
 
     /// The same frame (raw levels kept) with the bits of `rows` (one mask per row).
     pub(crate) fn with_row_masks(&self, rows: &[u64; PAD_TAXELS]) -> Self {
-        self.with_bits(
-            rows.iter()
-                .flat_map(|&m| (0..PAD_TAXELS).map(move |c| m >> c & 1 == 1))
-                .collect(),
-        )
+        Self {
+            rows: rows.map(|m| m & ROW_MASK),
+            raw: self.raw.clone(),
+        }
     }
 
-    pub fn bits(&self) -> &[bool] {
-        &self.bits
+    /// The row-major contact flags.
+    pub fn bits(&self) -> Vec<bool> {
+        (0..TAXEL_COUNT)
+            .map(|k| self.rows[k / PAD_TAXELS] >> (k % PAD_TAXELS) & 1 == 1)
+            .collect()
     }
 
     /// The row-major raw levels, if the device reported them.
@@ -108,20 +111,31 @@ impl ContactImage {
 
     /// Number of taxels in contact.
     pub fn contact_count(&self) -> usize {
-        self.bits.iter().filter(|&&b| b).count()
+        self.rows.iter().map(|m| m.count_ones() as usize).sum()
     }
 
     /// Whether any contact taxel lies on the pad's outer row or column: then the contact
     /// region is probably clipped by the pad border.
     pub fn touches_border(&self) -> bool {
-        let last = PAD_TAXELS as isize - 1;
-        (0..=last).any(|i| {
-            self.is_contact(0, i)
-                || self.is_contact(last, i)
-                || self.is_contact(i, 0)
-                || self.is_contact(i, last)
-        })
+        let edge_columns = 1 | 1 << (PAD_TAXELS - 1);
+        self.rows[0] != 0
+            || self.rows[PAD_TAXELS - 1] != 0
+            || self.rows.iter().any(|m| m & edge_columns != 0)
     }
+}
+
+/// Row masks with bit c of row r set when `contact(r, c)`.
+fn rows_from_fn(mut contact: impl FnMut(usize, usize) -> bool) -> [u64; PAD_TAXELS] {
+    std::array::from_fn(|r| (0..PAD_TAXELS).fold(0, |m, c| m | u64::from(contact(r, c)) << c))
+}
+
+/// The radius of the [`boundary_band`] that holds every taxel within `distance` (mm) of
+/// a footprint boundary lying within half a pitch of the patch's. A taxel at distance d
+/// from a straight edge has a taxel across it within ⌈d/p⌉ steps (one step moves the
+/// centre by at least a pitch across an axis-aligned edge, √2 pitches across a diagonal
+/// one), and d is at most `distance` + p/2.
+pub fn band_radius(distance: f64) -> usize {
+    (distance / PAD_PITCH_MM + 0.5).ceil().max(1.0) as usize
 }
 
 /// The taxels within `radius` taxels (Chebyshev distance) of both an on and an off

@@ -13,9 +13,11 @@
 //!    least-squares refinement of each peak ([`line_fit`]);
 //! 6. [`sides`]: the Hough lines paired into the peg's two long sides and its end;
 //! 7. [`strip_fit`]: a model-based fit of the peg's footprint (two parallel long sides,
-//!    visible ends) to the taxels near its boundary;
-//! 8. [`pose`]: the fusion of the three estimates into a [`ContactPose`] with a
-//!    confidence, aware of clipping by the pad border and of short patches.
+//!    visible ends) to the taxels near its boundary, for noisy frames;
+//! 8. [`preimage`]: the footprint centred in the set of all footprints that reproduce
+//!    the frame (its posterior mean), over the taxels' convex hulls ([`hull`]);
+//! 9. [`pose`]: the fusion of the estimates into a [`ContactPose`] with a confidence,
+//!    aware of clipping by the pad border and of short patches.
 //!
 //! Before the pipeline, [`calibration`] chooses the threshold and compensates creep.
 //!
@@ -26,6 +28,7 @@ pub mod cleanup;
 pub mod edges;
 pub mod footprint;
 pub mod hough;
+pub mod hull;
 pub mod image;
 pub mod line_fit;
 pub mod moments;

@@ -19,7 +19,7 @@
 
 use crate::mechanics::geometry::Vec2;
 
-use super::image::{ContactImage, PAD_PITCH_MM, PAD_TAXELS, taxel_centre};
+use super::image::{ContactImage, PAD_PITCH_MM, PAD_TAXELS, set_taxels, taxel_centre};
 
 /// The moments of a contact image, in the pad frame (mm).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -84,9 +84,10 @@ pub fn image_moments(image: &ContactImage) -> Option<ImageMoments> {
     let weight = |k: usize| image.raw().map_or(1.0, |raw| f64::from(raw[k]));
     let (mut taxels, mut mass, mut sx, mut sy) = (0usize, 0.0, 0.0, 0.0);
     let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
-    for (k, _) in image.bits().iter().enumerate().filter(|(_, b)| **b) {
-        let p = taxel_centre(k / PAD_TAXELS, k % PAD_TAXELS);
-        let w = weight(k) * da;
+    let rows = image.row_masks();
+    for (r, c) in set_taxels(&rows) {
+        let p = taxel_centre(r, c);
+        let w = weight(r * PAD_TAXELS + c) * da;
         taxels += 1;
         mass += w;
         sx += w * p.x;

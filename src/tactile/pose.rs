@@ -12,12 +12,18 @@
 //!   within its basin, and its misclassification count says whether it explains the
 //!   image.
 //!
-//! So: clean the image, take the moments; vote in a Hough window about the moments' axis
-//! when the patch is elongated (else over all angles); pair the sides; fit the model from
-//! the Hough footprint (else from the moments); use the fit if it explains the image,
-//! else the Hough pairing, else the moments. The confidence in [0, 1] multiplies the
-//! share of boundary taxels the chosen footprint explains with a factor for how well the
-//! estimate pins the angle, and is lowered for moments on a clipped patch.
+//! So: clean the image, take the moments; centre the moments' footprint in the preimage
+//! of the boundary taxels ([`super::preimage`]: the posterior-mean footprint of all that
+//! reproduce the frame), which on a clean frame is the estimate with no fit at all; on a
+//! noisy frame (no footprint reproduces every taxel) fit the model from the moments and
+//! centre it in the preimage of the taxels it explains. Only if neither explains the
+//! frame, vote in a Hough window about the moments' axis when the patch is elongated
+//! (else over all angles), pair the sides and model from the Hough footprint; use that
+//! model if it explains the image, else the Hough pairing, else the moments. (With
+//! [`PoseConfig::report_hough`] the Hough pairing runs on every frame, for its angle; the
+//! fused pose is the same.) The confidence in [0, 1] multiplies the share of boundary
+//! taxels the chosen footprint explains with a factor for how well the frame pins the
+//! angle (the preimage's angular spread), and is lowered for moments on a clipped patch.
 //!
 //! The axis angle of a pose is modulo π; [`PoseEstimator`] unwraps it over successive
 //! frames, taking the representative nearest the previous one.
@@ -35,9 +41,9 @@ use super::hough::{HoughConfig, hough_lines};
 use super::image::{ContactImage, PAD_PITCH_MM, TAXEL_COUNT};
 use super::line_fit::{axis_angle_difference, wrap_axis_angle};
 use super::moments::{ImageMoments, image_moments};
-use super::preimage::{PreimageConfig, centre_in_preimage};
+use super::preimage::{PreimageConfig, Reproduce, centre_in_preimage};
 use super::sides::{PairingConfig, PegSides, pair_peg_sides};
-use super::strip_fit::{StripFit, StripFitConfig, fit_strip, with_visible_ends};
+use super::strip_fit::{StripFitConfig, fit_strip, with_visible_ends};
 
 /// Why a frame gives no pose.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -88,6 +94,10 @@ pub struct PoseConfig {
     pub seed_window: f64,
     /// Largest share of misclassified boundary taxels for the model fit to be used.
     pub max_misfit_share: f64,
+    /// Run the Hough pairing on every frame, to report its angle and sides beside the
+    /// fused pose (the `pose` command does). Off, the fusion fits the model from the
+    /// moments first and runs the Hough pairing only when that fit fails.
+    pub report_hough: bool,
 }
 
 impl Default for PoseConfig {
@@ -103,6 +113,7 @@ impl Default for PoseConfig {
             seed_eccentricity: 0.9,
             seed_window: 12f64.to_radians(),
             max_misfit_share: 0.15,
+            report_hough: false,
         }
     }
 }
@@ -148,31 +159,41 @@ pub fn estimate_pose(image: &ContactImage, config: &PoseConfig) -> Result<Contac
     let moments = image_moments(&cleaned).ok_or(NoPose::NoContact)?;
     let clipped = cleaned.touches_border();
     let moments_pose = pose_from_moments(&moments, clipped);
-    if config.method == PoseMethod::Moments {
-        return Ok(moments_pose);
+    let hough_pose = || {
+        hough_sides(&cleaned, &moments, config)
+            .and_then(|s| pose_from_sides(&cleaned, &s, &moments_pose))
+    };
+    match config.method {
+        PoseMethod::Moments => return Ok(moments_pose),
+        PoseMethod::Hough => return Ok(hough_pose().unwrap_or(moments_pose)),
+        PoseMethod::Fused => {}
     }
-    let sides = hough_sides(&cleaned, &moments, config);
-    let hough_pose = sides
-        .as_ref()
-        .and_then(|s| pose_from_sides(&cleaned, s, &moments_pose));
-    if config.method == PoseMethod::Hough {
-        return Ok(hough_pose.unwrap_or(moments_pose));
-    }
-    let seed = hough_pose
-        .as_ref()
-        .and_then(|p| p.footprint)
-        .unwrap_or_else(|| moments_footprint(&moments, config.peg_width));
-    let fit = centred_model_fit(&cleaned, &moments, &seed, config);
-    let model_angle = fit.map(|f| wrap_axis_angle(f.footprint.axis_angle));
-    let hough_angle = hough_pose.as_ref().and_then(|h| h.hough_angle);
-    let hough_sides = hough_pose.as_ref().and_then(|h| h.sides.clone());
-    let fused = match (fit, hough_pose) {
-        (Some(f), _) => pose_from_fit(&f, moments_pose.clone()),
-        (_, Some(h)) => h,
-        _ => moments_pose,
+    // The model from the moments' footprint first: on an elongated patch the moments'
+    // axis is within a few degrees even when clipped, which the preimage search and the
+    // fit both reach, and then the Hough transform (a third of the pose's time) is not
+    // needed. Failing that (a short or odd patch), the model from the Hough footprint.
+    let from_moments = centred_model_fit(
+        &cleaned,
+        &moments,
+        &moments_footprint(&moments, config.peg_width),
+        config,
+    );
+    let hough = (from_moments.is_none() || config.report_hough)
+        .then(hough_pose)
+        .flatten();
+    let model = from_moments.or_else(|| {
+        let seed = hough.as_ref().and_then(|p| p.footprint)?;
+        centred_model_fit(&cleaned, &moments, &seed, config)
+    });
+    let hough_angle = hough.as_ref().and_then(|h| h.hough_angle);
+    let hough_sides = hough.as_ref().and_then(|h| h.sides.clone());
+    let fused = match (&model, hough) {
+        (Some(m), _) => pose_from_model(m, moments_pose.clone()),
+        (None, Some(h)) => h,
+        (None, None) => moments_pose,
     };
     Ok(ContactPose {
-        model_angle,
+        model_angle: model.map(|m| wrap_axis_angle(m.footprint.axis_angle)),
         hough_angle,
         sides: hough_sides,
         ..fused
@@ -197,23 +218,64 @@ fn check_contact(cleaned: &ContactImage, config: &PoseConfig) -> Result<(), NoPo
     Ok(())
 }
 
-/// The model fit from `seed` (ends set from the patch), if it explains the image,
-/// centred in its preimage.
+/// The model's footprint for a frame, and how well it explains it.
+#[derive(Debug, Clone, Copy)]
+struct ModelEstimate {
+    footprint: Footprint,
+    /// Share of the boundary taxels the footprint misclassifies.
+    misfit_share: f64,
+    /// How loosely the frame pins the angle (rad): the preimage's spread when centred,
+    /// else the fit's √(H⁻¹)_θθ.
+    angle_spread: f64,
+}
+
+/// The model's footprint from `seed` (ends set from the patch), if it explains the
+/// image: the preimage of every boundary taxel about the seed when there is one (a clean
+/// frame: no fit needed, the preimage's centroid is the estimate), else the model fit
+/// from the seed centred in the preimage of the taxels it explains (noise).
 fn centred_model_fit(
     cleaned: &ContactImage,
     moments: &ImageMoments,
     seed: &Footprint,
     config: &PoseConfig,
-) -> Option<StripFit> {
+) -> Option<ModelEstimate> {
     let seed = with_visible_ends(cleaned, seed);
-    let mut fit = fit_strip(cleaned, &seed, config.peg_width, &config.strip)
-        .filter(|f| model_explains(f, moments, config))?;
-    if let Some(centred) =
-        centre_in_preimage(cleaned, &fit.footprint, config.peg_width, &config.preimage)
+    let centre = |footprint: &Footprint, reproduce| {
+        centre_in_preimage(
+            cleaned,
+            footprint,
+            config.peg_width,
+            reproduce,
+            &config.preimage,
+        )
+    };
+    if let Some(exact) =
+        centre(&seed, Reproduce::All).filter(|c| plausible_footprint(&c.footprint, moments, config))
     {
-        fit.footprint = centred;
+        // Every taxel but the corners is reproduced: nothing is misclassified there.
+        return Some(ModelEstimate {
+            footprint: exact.footprint,
+            misfit_share: 0.0,
+            angle_spread: exact.angle_spread,
+        });
     }
-    Some(fit)
+    let fit = fit_strip(cleaned, &seed, config.peg_width, &config.strip)?;
+    let misfit_share = fit.misclassified as f64 / fit.boundary_taxels.max(1) as f64;
+    let explains = fit.boundary_taxels > 0
+        && misfit_share <= config.max_misfit_share
+        && plausible_footprint(&fit.footprint, moments, config);
+    if !explains {
+        return None;
+    }
+    let (footprint, angle_spread) = match centre(&fit.footprint, Reproduce::AllElseExplained) {
+        Some(c) => (c.footprint, c.angle_spread),
+        None => (fit.footprint, fit.angle_spread),
+    };
+    Some(ModelEstimate {
+        footprint,
+        misfit_share,
+        angle_spread,
+    })
 }
 
 /// The moments' pose: image centroid, principal axis, lower confidence when clipped.
@@ -312,35 +374,33 @@ fn moments_footprint(moments: &ImageMoments, known_width: Option<f64>) -> Footpr
     f
 }
 
-/// Whether the model fit explains the image: few misclassified boundary taxels, a
-/// plausible width, and (on an elongated patch, whose moments axis is good to a few
-/// degrees even when clipped) an axis near the moments' axis.
-fn model_explains(fit: &StripFit, moments: &ImageMoments, config: &PoseConfig) -> bool {
-    let share = fit.misclassified as f64 / fit.boundary_taxels.max(1) as f64;
-    let off_axis = axis_angle_difference(fit.footprint.axis_angle, moments.axis_angle()).abs();
+/// Whether a model footprint is plausible: a width in the pairing's range (or the known
+/// one), and (on an elongated patch, whose moments axis is good to a few degrees even
+/// when clipped) an axis near the moments' axis.
+fn plausible_footprint(footprint: &Footprint, moments: &ImageMoments, config: &PoseConfig) -> bool {
+    let off_axis = axis_angle_difference(footprint.axis_angle, moments.axis_angle()).abs();
     let agrees =
         moments.eccentricity() < config.seed_eccentricity || off_axis <= config.seed_window;
     let plausible = (config.pairing.min_width..=config.pairing.max_width)
-        .contains(&fit.footprint.width)
+        .contains(&footprint.width)
         || config.peg_width.is_some();
-    fit.boundary_taxels > 0 && share <= config.max_misfit_share && plausible && agrees
+    plausible && agrees
 }
 
-/// The model fit's pose, carrying the other estimates from `base`.
-fn pose_from_fit(fit: &StripFit, base: ContactPose) -> ContactPose {
-    let f = fit.footprint;
+/// The model's pose, carrying the other estimates from `base`.
+fn pose_from_model(model: &ModelEstimate, base: ContactPose) -> ContactPose {
+    let f = model.footprint;
     let centroid = f
         .contact_region()
         .map_or(base.centre_of_pressure, |(_, c)| c);
-    let share = fit.misclassified as f64 / fit.boundary_taxels.max(1) as f64;
-    let pinned = 1.0 / (1.0 + (fit.angle_spread / 1f64.to_radians()).powi(2));
+    let pinned = 1.0 / (1.0 + (model.angle_spread / 1f64.to_radians()).powi(2));
     ContactPose {
         centre_of_pressure: centroid,
         axis_angle: wrap_axis_angle(f.axis_angle),
         width: Some(f.width),
         visible_ends: f.end_points(),
         source: PoseSource::EdgeModel,
-        confidence: ((1.0 - share) * pinned).clamp(0.0, 1.0),
+        confidence: ((1.0 - model.misfit_share) * pinned).clamp(0.0, 1.0),
         footprint: Some(f),
         ..base
     }
@@ -424,7 +484,18 @@ mod tests {
             "{pose:?}"
         );
         assert!((pose.width.unwrap() - 6.35).abs() < 0.3);
-        assert!(pose.confidence > 0.5 && pose.hough_angle.is_some());
+        assert!(pose.confidence > 0.5);
+        // The Hough pairing runs on every frame only when asked to report itself, and
+        // the fused pose does not depend on it.
+        assert!(pose.hough_angle.is_none());
+        let reporting = PoseConfig {
+            report_hough: true,
+            ..PoseConfig::default()
+        };
+        let reported = estimate_pose(&peg_image(angle, 25.0, 30.0), &reporting).unwrap();
+        let hough = reported.hough_angle.expect("the Hough angle is reported");
+        assert!((hough - angle).abs() < 1f64.to_radians(), "{reported:?}");
+        assert_eq!(reported.axis_angle, pose.axis_angle);
         // A peg turning through the ±90° wrap keeps a continuous angle.
         let mut tracker = PoseEstimator::new(PoseConfig::default());
         let angles: Vec<f64> = [80.0, 85.0, 95.0, 100.0]

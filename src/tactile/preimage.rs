@@ -14,15 +14,19 @@
 //! interval fixed by its nearest on and off taxels, so the slice of the preimage at θ is a
 //! box of volume V(θ) = Π interval lengths (with a known width w, b₋ = b₊ − w and the two
 //! side intervals intersect). The posterior mean is θ̄ = ∫ θ V dθ / ∫ V dθ over the θ where
-//! V > 0, found by bracketing outwards from the model fit and integrated by the midpoint
-//! rule; the positions are then the middles of their intervals at θ̄. Taxels the model fit
-//! misclassifies (noise) are left out, so the preimage is never empty at the fit.
+//! V > 0, reached from the given footprint (the moments', or the model fit's) by a
+//! golden-section search on the tightest interval, bracketed outwards from there and
+//! integrated by the midpoint rule; the positions are then the middles of their intervals
+//! at θ̄. On a noisy frame no footprint reproduces every taxel; then, from the model fit,
+//! the taxels it misclassifies are left out ([`Reproduce::AllElseExplained`]), so the
+//! preimage is never empty at the fit.
 
 use crate::mechanics::geometry::Vec2;
 
 use super::footprint::Footprint;
+use super::hull::{Taxel, hull_of_raster_ordered_into};
 use super::image::{
-    ContactImage, PAD_PITCH_MM, boundary_band, pad_centre, set_taxels, taxel_centre,
+    ContactImage, PAD_PITCH_MM, band_radius, boundary_band, pad_centre, set_taxels, taxel_centre,
 };
 
 /// Taxels closer than this (mm) to both a side and an end are corner taxels.
@@ -39,7 +43,8 @@ enum Group {
 
 #[derive(Debug, Clone, Copy)]
 struct Constraint {
-    p: Vec2,
+    /// The taxel (row, column).
+    taxel: (usize, usize),
     on: bool,
     group: Group,
 }
@@ -77,50 +82,94 @@ impl Default for PreimageConfig {
     }
 }
 
-/// The footprint moved to the centroid of its preimage, or `None` if the preimage at the
-/// fit is empty (then the fit stands).
+/// Which taxels the footprints of the preimage must reproduce.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reproduce {
+    /// Every taxel near the boundary but the corners: `None` when no footprint near the
+    /// given one does (a noisy frame). For a rough footprint, such as the moments'.
+    All,
+    /// Every such taxel if a footprint near the given one does, else those the given
+    /// footprint classifies correctly: for the model fit's footprint, whose
+    /// misclassified taxels are the noise.
+    AllElseExplained,
+}
+
+/// A footprint centred in its preimage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Centred {
+    /// The footprint at the preimage's mean angle, each position in the middle of its
+    /// interval there.
+    pub footprint: Footprint,
+    /// The standard deviation of the angle over the preimage (rad): the posterior spread
+    /// of the axis angle under a uniform prior, how well the frame pins it.
+    pub angle_spread: f64,
+    /// Whether the preimage reproduces every taxel near the boundary but the corners
+    /// (else only those the given footprint explained, [`Reproduce::AllElseExplained`]).
+    pub reproduces_all: bool,
+}
+
+/// The footprint moved to the centroid of its preimage, or `None` if that preimage is
+/// empty near `fit` (then `fit` stands).
 pub fn centre_in_preimage(
     image: &ContactImage,
     fit: &Footprint,
     known_width: Option<f64>,
+    reproduce: Reproduce,
     config: &PreimageConfig,
-) -> Option<Footprint> {
+) -> Option<Centred> {
     let (constraints, explained) = constraints_near(image, fit, config.band);
     let all = Grouped::of(constraints.iter());
-    let consistent = Grouped::of(
-        constraints
-            .iter()
-            .zip(&explained)
-            .filter(|(_, e)| **e)
-            .map(|(c, _)| c),
-    );
+    let consistent = || {
+        Grouped::of(
+            constraints
+                .iter()
+                .zip(&explained)
+                .filter(|(_, e)| **e)
+                .map(|(c, _)| c),
+        )
+    };
     let volume_of = |cs: &Grouped, theta: f64| slice_volume(&cs.slice_at(theta, fit), known_width);
+    let margin_of = |cs: &Grouped, theta: f64| slice_margin(&cs.slice_at(theta, fit), known_width);
     // Every taxel first (a clean frame's preimage holds the truth, maybe not the fit);
     // then, if no angle near the fit reproduces them all (noise), those the fit explains.
-    let (constraints, theta0) =
-        match feasible_angle_near(&|t| volume_of(&all, t), fit.axis_angle, config) {
-            Some(theta) => (all, theta),
-            None if volume_of(&consistent, fit.axis_angle) > 0.0 => (consistent, fit.axis_angle),
+    let (constraints, theta0, reproduces_all) =
+        match feasible_angle_near(&|t| margin_of(&all, t), fit.axis_angle, config) {
+            Some(theta) => (all, theta, true),
+            None if reproduce == Reproduce::AllElseExplained => {
+                let consistent = consistent();
+                if volume_of(&consistent, fit.axis_angle) <= 0.0 {
+                    return None;
+                }
+                (consistent, fit.axis_angle, false)
+            }
             None => return None,
         };
     let volume = |theta: f64| volume_of(&constraints, theta);
     let a = bracket_end(&volume, theta0, -1.0, config);
     let b = bracket_end(&volume, theta0, 1.0, config);
     let h = (b - a) / config.nodes as f64;
-    let (mut mass, mut moment) = (0.0, 0.0);
+    // Moments of V about θ0 (the angles differ from it by degrees at most, so the
+    // variance loses no precision).
+    let (mut mass, mut first, mut second) = (0.0, 0.0, 0.0);
     for k in 0..config.nodes {
-        let theta = a + (k as f64 + 0.5) * h;
-        let v = volume(theta);
+        let offset = a + (k as f64 + 0.5) * h - theta0;
+        let v = volume(theta0 + offset);
         mass += v;
-        moment += v * theta;
+        first += v * offset;
+        second += v * offset * offset;
     }
-    let theta = if mass > 0.0 { moment / mass } else { theta0 };
-    Some(footprint_at(
-        &constraints.slice_at(theta, fit),
-        theta,
-        fit,
-        known_width,
-    ))
+    let (mean, variance) = if mass > 0.0 {
+        let mean = first / mass;
+        (mean, (second / mass - mean * mean).max(0.0))
+    } else {
+        (0.0, 0.0)
+    };
+    let theta = theta0 + mean;
+    Some(Centred {
+        footprint: footprint_at(&constraints.slice_at(theta, fit), theta, fit, known_width),
+        angle_spread: variance.sqrt(),
+        reproduces_all,
+    })
 }
 
 /// The taxels within `band` of the fitted boundary but for its corners, each assigned to
@@ -130,11 +179,10 @@ fn constraints_near(
     fit: &Footprint,
     band: f64,
 ) -> (Vec<Constraint>, Vec<bool>) {
-    let origin = pad_centre();
     let frame = fit.axis_frame();
-    let (mut out, mut explained) = (Vec::new(), Vec::new());
+    let (mut out, mut explained) = (Vec::with_capacity(256), Vec::with_capacity(256));
     let rows = image.row_masks();
-    let radius = (band / PAD_PITCH_MM).ceil() as usize + 1;
+    let radius = band_radius(band);
     for (r, c) in set_taxels(&boundary_band(&rows, radius)) {
         let on = rows[r] >> c & 1 == 1;
         let p = taxel_centre(r, c);
@@ -162,7 +210,7 @@ fn constraints_near(
         }
         if d.abs() <= band {
             out.push(Constraint {
-                p: p - origin,
+                taxel: (r, c),
                 on,
                 group,
             });
@@ -173,57 +221,91 @@ fn constraints_near(
 }
 
 /// The constraints' taxel positions sorted by what they bound: for each parameter, the
-/// taxels bounding it from below and from above. Each slice then takes a plain max and
-/// min over short arrays (the volume is evaluated ~50 times per frame).
+/// taxels bounding it from below and from above, reduced to their convex hull.
+///
+/// A slice's interval ends are the max and min of a linear function (the coordinate
+/// across or along the axis at θ) over a list, i.e. the list's support function, which
+/// only the vertices of its convex hull can attain. So each list is cut to its hull
+/// once ([`super::hull`], on the integer taxel indices, where the hull is the
+/// same as in millimetres) and each of the ~50 slices per frame takes its max and min
+/// over a handful of vertices, not over the whole band.
 struct Grouped {
-    /// Indexed by `2·group + from_above`.
-    lists: [Vec<Vec2>; 8],
+    /// The hull vertices (mm, from the pad centre) of every list, list k (indexed by
+    /// `2·group + from_above`) at `vertices[starts[k]..starts[k + 1]]`: one allocation,
+    /// not sixteen.
+    vertices: Vec<Vec2>,
+    starts: [usize; 9],
 }
 
 impl Grouped {
     fn of<'a>(constraints: impl Iterator<Item = &'a Constraint>) -> Self {
-        let mut lists: [Vec<Vec2>; 8] = Default::default();
-        for c in constraints {
-            // Inside means v < b₊, v > b₋, t > lo, t < hi: an inside-below value under
-            // an on taxel bounds its parameter from below.
-            let (index, inside_below) = match c.group {
-                Group::Upper => (0, true),
-                Group::Lower => (1, false),
-                Group::Lo => (2, false),
-                Group::Hi => (3, true),
-            };
-            let from_above = usize::from(c.on != inside_below);
-            lists[2 * index + from_above].push(c.p);
+        let keyed: Vec<(usize, Taxel)> = constraints
+            .map(|c| {
+                // Inside means v < b₊, v > b₋, t > lo, t < hi: an inside-below value
+                // under an on taxel bounds its parameter from below.
+                let (index, inside_below) = match c.group {
+                    Group::Upper => (0, true),
+                    Group::Lower => (1, false),
+                    Group::Lo => (2, false),
+                    Group::Hi => (3, true),
+                };
+                let from_above = usize::from(c.on != inside_below);
+                (2 * index + from_above, (c.taxel.0 as i32, c.taxel.1 as i32))
+            })
+            .collect();
+        // A counting sort by list, stable, so each list keeps the raster order.
+        let mut bounds = [0usize; 9];
+        for &(k, _) in &keyed {
+            bounds[k + 1] += 1;
         }
-        Self { lists }
+        for k in 0..8 {
+            bounds[k + 1] += bounds[k];
+        }
+        let mut next = bounds;
+        let mut sorted = vec![(0, 0); keyed.len()];
+        for &(k, taxel) in &keyed {
+            sorted[next[k]] = taxel;
+            next[k] += 1;
+        }
+        let origin = pad_centre();
+        let (mut vertices, mut starts) = (Vec::with_capacity(64), [0usize; 9]);
+        let mut hull = Vec::with_capacity(keyed.len() + 1);
+        for k in 0..8 {
+            hull_of_raster_ordered_into(&sorted[bounds[k]..bounds[k + 1]], &mut hull);
+            vertices.extend(
+                hull.iter()
+                    .map(|&(r, c)| taxel_centre(r as usize, c as usize) - origin),
+            );
+            starts[k + 1] = vertices.len();
+        }
+        Self { vertices, starts }
+    }
+
+    fn list(&self, k: usize) -> &[Vec2] {
+        &self.vertices[self.starts[k]..self.starts[k + 1]]
     }
 
     fn slice_at(&self, theta: f64, fit: &Footprint) -> Slice {
         let (sin, cos) = theta.sin_cos();
-        let v = |p: &Vec2| -p.x * sin + p.y * cos;
-        let t = |p: &Vec2| p.x * cos + p.y * sin;
-        let max = |list: &[Vec2], f: &dyn Fn(&Vec2) -> f64| {
-            list.iter().map(f).fold(f64::NEG_INFINITY, f64::max)
+        // v (across the axis) and t (along it) are projections on these directions.
+        let (across, along) = ((-sin, cos), (cos, sin));
+        let project = |p: &Vec2, (dx, dy): (f64, f64)| p.x * dx + p.y * dy;
+        let interval = |k: usize, direction: (f64, f64)| {
+            let (below, above) = (self.list(2 * k), self.list(2 * k + 1));
+            let low = below
+                .iter()
+                .fold(f64::NEG_INFINITY, |m, p| m.max(project(p, direction)));
+            let high = above
+                .iter()
+                .fold(f64::INFINITY, |m, p| m.min(project(p, direction)));
+            (low, high)
         };
-        let min = |list: &[Vec2], f: &dyn Fn(&Vec2) -> f64| {
-            list.iter().map(f).fold(f64::INFINITY, f64::min)
-        };
-        let l = &self.lists;
-        let interval =
-            |k: usize, f: &dyn Fn(&Vec2) -> f64| (max(&l[2 * k], f), min(&l[2 * k + 1], f));
+        let absent = (0.0, 1.0);
         Slice {
-            upper: interval(0, &v),
-            lower: interval(1, &v),
-            lo: if fit.lo.is_some() {
-                interval(2, &t)
-            } else {
-                (0.0, 1.0)
-            },
-            hi: if fit.hi.is_some() {
-                interval(3, &t)
-            } else {
-                (0.0, 1.0)
-            },
+            upper: interval(0, across),
+            lower: interval(1, across),
+            lo: fit.lo.map_or(absent, |_| interval(2, along)),
+            hi: fit.hi.map_or(absent, |_| interval(3, along)),
         }
     }
 }
@@ -245,21 +327,63 @@ fn slice_volume(s: &Slice, known_width: Option<f64>) -> f64 {
     sides * length(s.lo) * length(s.hi)
 }
 
-/// An angle with V > 0 near `theta0`: `theta0` itself, else the nearest on a fine scan
-/// of ±0.1°, else on a coarse scan of ±`max_half_width`.
+/// The length of the tightest feasible interval of a slice, negative where the slice is
+/// empty: V > 0 exactly where this is positive. An absent end, or a parameter with no
+/// bound on one side, does not bind.
+fn slice_margin(s: &Slice, known_width: Option<f64>) -> f64 {
+    let length = |i: (f64, f64)| {
+        let l = i.1 - i.0;
+        if l.is_nan() { f64::INFINITY } else { l }
+    };
+    let sides = match known_width {
+        Some(w) => length((s.lower.0.max(s.upper.0 - w), s.lower.1.min(s.upper.1 - w))),
+        None => length(s.upper).min(length(s.lower)),
+    };
+    sides.min(length(s.lo)).min(length(s.hi))
+}
+
+/// An angle within `max_half_width` of `theta0` where the slice is not empty, if any.
+///
+/// Each interval end is a max or min of sinusoids r cos(θ − φ), nearly linear over a
+/// few degrees, so the tightest interval's length (`margin`) is nearly concave in θ:
+/// a golden-section search for its maximum reaches the feasible set, when there is
+/// one, in a few dozen evaluations (it stops at the first feasible angle), where a scan
+/// at the set's own width (a few hundredths of a degree) took hundreds.
 fn feasible_angle_near(
-    volume: &impl Fn(f64) -> f64,
+    margin: &impl Fn(f64) -> f64,
     theta0: f64,
     config: &PreimageConfig,
 ) -> Option<f64> {
-    let fine = 0.005f64.to_radians();
-    let coarse = 0.05f64.to_radians();
-    let scan = |step: f64, count: usize| {
-        (0..=count)
-            .flat_map(move |k| [theta0 + k as f64 * step, theta0 - k as f64 * step])
-            .find(|&theta| volume(theta) > 0.0)
-    };
-    scan(fine, 20).or_else(|| scan(coarse, (config.max_half_width / coarse) as usize))
+    if margin(theta0) > 0.0 {
+        return Some(theta0);
+    }
+    const INVERSE_PHI: f64 = 0.618_033_988_749_895;
+    let (mut a, mut b) = (
+        theta0 - config.max_half_width,
+        theta0 + config.max_half_width,
+    );
+    let mut c = b - INVERSE_PHI * (b - a);
+    let mut d = a + INVERSE_PHI * (b - a);
+    let (mut mc, mut md) = (margin(c), margin(d));
+    // 0.618³⁰ of an 8° window is below 1e-5°.
+    for _ in 0..30 {
+        if mc > 0.0 {
+            return Some(c);
+        }
+        if md > 0.0 {
+            return Some(d);
+        }
+        if mc > md {
+            (b, d, md) = (d, c, mc);
+            c = b - INVERSE_PHI * (b - a);
+            mc = margin(c);
+        } else {
+            (a, c, mc) = (c, d, md);
+            d = a + INVERSE_PHI * (b - a);
+            md = margin(d);
+        }
+    }
+    None
 }
 
 /// The last angle from `theta0` in `direction` with V > 0 (to the bisection's precision).
@@ -366,15 +490,29 @@ mod tests {
         for (deg, tolerance) in [(0.7, 1.3), (13.0, 0.05), (44.0, 0.05), (89.3, 1.3)] {
             let angle = f64::to_radians(deg);
             let (img, rough) = strip(angle);
-            let centred =
-                centre_in_preimage(&img, &rough, None, &PreimageConfig::default()).unwrap();
+            let centred = centre_in_preimage(
+                &img,
+                &rough,
+                None,
+                Reproduce::AllElseExplained,
+                &PreimageConfig::default(),
+            )
+            .unwrap();
+            assert!(centred.reproduces_all, "a clean strip");
+            let (spread, centred) = (centred.angle_spread, centred.footprint);
             let err = axis_angle_difference(centred.axis_angle, angle).to_degrees();
             assert!(err.abs() < tolerance, "{deg}°: {err}");
+            // The truth lies in the preimage, within a few of its spreads of the mean.
+            assert!(
+                err.abs().to_radians() <= 3.0 * spread + 1e-4,
+                "{deg}°: {err}° with a spread of {:.3}°",
+                spread.to_degrees()
+            );
             let reproduced = ContactImage::from_fn(|r, c| {
                 let (_, v) = centred.axis_coordinates(taxel_centre(r, c));
                 (v - centred.offset).abs() < 0.5 * centred.width
             });
-            let differ = (reproduced.bits().iter().zip(img.bits()))
+            let differ = (reproduced.bits().into_iter().zip(img.bits()))
                 .filter(|(a, b)| a != b)
                 .count();
             assert!(differ <= 1, "{deg}°: {differ} taxels differ");

@@ -26,7 +26,7 @@ use crate::mechanics::geometry::Vec2;
 
 use super::footprint::Footprint;
 use super::image::{
-    ContactImage, PAD_PITCH_MM, PAD_TAXELS, boundary_band, set_taxels, taxel_centre,
+    ContactImage, PAD_PITCH_MM, PAD_TAXELS, band_radius, boundary_band, set_taxels, taxel_centre,
 };
 
 type Params = SVector<f64, 5>;
@@ -96,10 +96,14 @@ pub fn with_visible_ends(image: &ContactImage, footprint: &Footprint) -> Footpri
     let (mut t_min, mut t_max) = (f64::INFINITY, f64::NEG_INFINITY);
     let frame = footprint.axis_frame();
     let rows = image.row_masks();
-    for (r, c) in set_taxels(&rows) {
-        let (t, _) = frame.coordinates(taxel_centre(r, c));
-        t_min = t_min.min(t);
-        t_max = t_max.max(t);
+    // t is linear in the column along a row, so a row's extremes are at its first and
+    // last contact taxel: two per row, not every contact taxel.
+    for (r, &m) in rows.iter().enumerate().filter(|(_, m)| **m != 0) {
+        for c in [m.trailing_zeros(), 63 - m.leading_zeros()] {
+            let (t, _) = frame.coordinates(taxel_centre(r, c as usize));
+            t_min = t_min.min(t);
+            t_max = t_max.max(t);
+        }
     }
     if !t_min.is_finite() {
         return Footprint {
@@ -217,7 +221,7 @@ fn samples_near_boundary(image: &ContactImage, seed: &Footprint, band: f64) -> V
     let sin_cos = beta[THETA].sin_cos();
     let origin = super::image::pad_centre();
     let rows = image.row_masks();
-    let radius = (band / PAD_PITCH_MM).ceil() as usize + 1;
+    let radius = band_radius(band);
     set_taxels(&boundary_band(&rows, radius))
         .map(|(r, c)| Sample {
             p: taxel_centre(r, c) - origin,
