@@ -7,7 +7,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::cli::{fails_with, reorient};
-use common::synthetic_frames::{PEGS, PegPose, pbm_text, render_frame, true_contact};
+use common::synthetic_frames::{PEGS, PegPose, pbm_text, random_poses, render_frame, true_contact};
 use reorient::mechanics::geometry::Vec2;
 use reorient::tactile::ContactImage;
 use serde_json::Value;
@@ -89,6 +89,46 @@ fn json_pose_of_a_rendered_peg_and_reasons_for_bad_frames() {
         out.status.success() && table.contains("edge_model"),
         "{table}"
     );
+}
+
+/// `--one-grasp`: the frames of one grasp in order; once the width is learned, it is
+/// the prior and every pose reports it; the angles stay in [−90°, 90°).
+#[test]
+fn one_grasp_learns_the_width_of_the_peg() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let peg = &PEGS[1];
+    let poses = random_poses(peg, 16, 0x0AE6, 10.0, 5.0);
+    let files: Vec<String> = poses
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let path = write_pbm(dir.path(), &format!("f{k:02}.pbm"), &render_frame(peg, p));
+            path.to_str().unwrap().to_owned()
+        })
+        .collect();
+    let mut args = vec!["pose", "--one-grasp", "--json"];
+    args.extend(files.iter().map(String::as_str));
+    let out = reorient(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: Value = serde_json::from_slice(&out.stdout).expect("one JSON document");
+    let frames = doc.as_array().expect("an array");
+    assert_eq!(frames.len(), 16);
+    let widths: Vec<f64> = frames
+        .iter()
+        .map(|f| f["width_mm"].as_f64().unwrap())
+        .collect();
+    // The last frames hold the learned width: one value, the peg's to 0.05 mm.
+    let last = widths[15];
+    assert!((last - peg.width).abs() < 0.05, "{widths:?}");
+    assert!(widths[12..].iter().all(|w| *w == last), "{widths:?}");
+    for f in frames {
+        let angle = f["angle_deg"].as_f64().unwrap();
+        assert!((-90.0..90.0).contains(&angle), "{f}");
+    }
 }
 
 #[test]

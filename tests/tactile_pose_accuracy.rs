@@ -15,18 +15,20 @@
 //! half coverage on the threshold; `common::synthetic_frames`), which is exact coverage
 //! above ½ (`the_clean_array_model_thresholds_at_half_coverage`).
 //!
-//! Every target is met by the fusion without a width prior except one: the clean 4 × 40
-//! mm angle (RMS 0.27°, worst 1.71°; its centroid, 0.134 taxel, is met). Its patches are
-//! short (clipped, 15–31 taxels of side) and a digitised edge near a slope of small
-//! denominator (0, ±½, ±1, ±2) fixes its angle only to about 1/(q·length) (Dorst and
-//! Smeulders 1984). With the width free the two sides are independent lines; the
-//! posterior mean over every footprint that reproduces the frame, corner taxels included
-//! through their exact coverage (a brute-force check in this session: 0.269° RMS, worst
-//! 1.68°), is no better, so that figure is the information limit of a binary frame whose
-//! width is unknown. Told the width (`--peg`), the sides sample the edge at two phases
-//! (4 mm is 3.15 pitches) and the fusion meets the clean targets (the issue's note: "a
-//! model-based fit that knows the peg's size gets closest to that limit"): the test
-//! asserts them there, and for the free-width fusion checks, for every clean frame beyond
+//! Every target is met without a width prior by the grasp's estimator
+//! (`PoseEstimator`, which sees a peg's 250 frames in order, as one grasp, and learns the
+//! width from them: 4.005 mm and 6.350 mm learned), and by the fusion on each frame alone
+//! except one: the clean 4 × 40 mm angle (RMS 0.27°, worst 1.71°; its centroid, 0.127
+//! taxel, is met). Its patches are short (clipped, 15–31 taxels of side) and a digitised
+//! edge near a slope of small denominator (0, ±½, ±1, ±2) fixes its angle only to about
+//! 1/(q·length) (Dorst and Smeulders 1984). With the width free the two sides are
+//! independent lines; the posterior mean over every footprint that reproduces the frame,
+//! corner taxels included through their exact coverage (a brute-force check: 0.269° RMS,
+//! worst 1.68°), is no better, so that figure is the information limit of one binary
+//! frame whose width is unknown. With the width known (learned, or `--peg`), the sides
+//! sample the edge at two phases (4 mm is 3.15 pitches) and the clean targets are met
+//! (the issue's note: "a model-based fit that knows the peg's size gets closest to that
+//! limit"). For the frame-by-frame fusion the test checks, for every clean frame beyond
 //! 1°, that the estimated footprint reproduces the frame as well as the truth does.
 //!
 //! The truth is independent of the estimators: the footprint polygon, its exact
@@ -41,7 +43,9 @@ use common::synthetic_frames::{
 use reorient::tactile::footprint::Footprint;
 use reorient::tactile::image::taxel_centre;
 use reorient::tactile::line_fit::axis_angle_difference;
-use reorient::tactile::{ContactImage, PAD_PITCH_MM, PoseConfig, PoseMethod, estimate_pose};
+use reorient::tactile::{
+    ContactImage, PAD_PITCH_MM, PoseConfig, PoseEstimator, PoseMethod, estimate_pose,
+};
 
 const FRAMES_PER_PEG: usize = 250;
 const FLIPPED_TAXELS: usize = 19; // 1 % of 1936
@@ -58,6 +62,8 @@ struct Errors {
     /// For the frames whose angle error exceeds 1°: (error, taxels where the estimated
     /// footprint's sampling differs from the frame).
     beyond_one_degree: Vec<(f64, usize)>,
+    /// The width the grasp's estimator had learned after the last frame.
+    learned_width: Option<f64>,
 }
 
 /// Taxels where sampling `footprint` at the centres differs from `frame`.
@@ -78,12 +84,18 @@ impl Errors {
 
 fn evaluate(peg: &Peg, poses: &[PegPose], frames: &[ContactImage], estimator: Estimator) -> Errors {
     let config = estimator.config(peg);
+    // The grasp's estimator sees the frames in order, as one grasp of the peg.
+    let mut grasp = PoseEstimator::new(config.clone());
     let mut errors = Errors::default();
     for (pose, frame) in poses.iter().zip(frames) {
         let Some((_, truth)) = true_contact(peg, pose) else {
             continue;
         };
-        match estimate_pose(frame, &config) {
+        let estimate = match estimator {
+            Estimator::FusedLearnedWidth => grasp.estimate(frame),
+            _ => estimate_pose(frame, &config),
+        };
+        match estimate {
             Ok(p) => {
                 let err = axis_angle_difference(p.axis_angle, pose.angle).to_degrees();
                 errors.angle_deg.push(err);
@@ -100,17 +112,22 @@ fn evaluate(peg: &Peg, poses: &[PegPose], frames: &[ContactImage], estimator: Es
             Err(_) => errors.failures += 1,
         }
     }
+    if estimator == Estimator::FusedLearnedWidth {
+        errors.learned_width = grasp.width_prior();
+    }
     errors
 }
 
-/// The estimators compared: moments, Hough and the fusion on their own, and the fusion
-/// told the peg's width (`--peg`).
+/// The estimators compared: moments, Hough and the fusion on their own, frame by frame;
+/// the fusion told the peg's width (`--peg`); and the fusion over the grasp, which learns
+/// the width from the frames it has seen (`PoseEstimator`, not told the width).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Estimator {
     Moments,
     Hough,
     Fused,
     FusedKnownWidth,
+    FusedLearnedWidth,
 }
 
 impl Estimator {
@@ -118,7 +135,7 @@ impl Estimator {
         let (method, peg_width) = match self {
             Estimator::Moments => (PoseMethod::Moments, None),
             Estimator::Hough => (PoseMethod::Hough, None),
-            Estimator::Fused => (PoseMethod::Fused, None),
+            Estimator::Fused | Estimator::FusedLearnedWidth => (PoseMethod::Fused, None),
             Estimator::FusedKnownWidth => (PoseMethod::Fused, Some(peg.width)),
         };
         PoseConfig {
@@ -160,6 +177,7 @@ fn all_rows() -> Vec<Row> {
                 Estimator::Hough,
                 Estimator::Fused,
                 Estimator::FusedKnownWidth,
+                Estimator::FusedLearnedWidth,
             ] {
                 rows.push(Row {
                     peg: peg.name,
@@ -175,12 +193,12 @@ fn all_rows() -> Vec<Row> {
 
 fn print_table(rows: &[Row]) {
     println!(
-        "{:<10} {:<11} {:<16} {:>9} {:>10} {:>13} {:>8} {:>8}",
+        "{:<10} {:<11} {:<18} {:>9} {:>10} {:>13} {:>8} {:>8}",
         "peg", "frames", "method", "RMS (°)", "worst (°)", "centroid RMS", "clipped", "no pose"
     );
     for r in rows {
         println!(
-            "{:<10} {:<11} {:<16} {:>9.3} {:>10.3} {:>10.3} tx {:>7.0}% {:>8}",
+            "{:<10} {:<11} {:<18} {:>9.3} {:>10.3} {:>10.3} tx {:>7.0}% {:>8}",
             r.peg,
             r.noise,
             format!("{:?}", r.method),
@@ -231,20 +249,36 @@ fn fused_pose_meets_the_accuracy_targets() {
             );
         }
     }
-    let fused = Estimator::Fused;
-    let targets = [
-        ("6.35x76.2", "clean", fused, 0.2, 1.0, Some(0.15)),
-        ("6.35x76.2", "1% flipped", fused, 0.5, 2.0, None),
-        (
-            "4x40",
-            "clean",
-            Estimator::FusedKnownWidth,
-            0.2,
-            1.0,
-            Some(0.15),
-        ),
-        ("4x40", "1% flipped", fused, 0.5, 2.0, None),
-    ];
+    // Every target, on the grasp's estimator (not told the width); and on the fusion
+    // frame by frame where a single frame can meet it (all but the clean 4 × 40 mm
+    // angle, below).
+    let (fused, learned) = (Estimator::Fused, Estimator::FusedLearnedWidth);
+    let mut targets = Vec::new();
+    for method in [learned, fused] {
+        targets.extend([
+            ("6.35x76.2", "clean", method, 0.2, 1.0, Some(0.15)),
+            ("6.35x76.2", "1% flipped", method, 0.5, 2.0, None),
+            ("4x40", "1% flipped", method, 0.5, 2.0, None),
+        ]);
+    }
+    targets.push(("4x40", "clean", learned, 0.2, 1.0, Some(0.15)));
+    targets.push((
+        "4x40",
+        "clean",
+        Estimator::FusedKnownWidth,
+        0.2,
+        1.0,
+        Some(0.15),
+    ));
+    // The learned width is the peg's (a fortieth of a pitch).
+    for peg in &PEGS {
+        for noise in ["clean", "1% flipped"] {
+            let width = row(&rows, peg.name, noise, learned).learned_width;
+            println!("{} {noise}: learned width {width:?} mm", peg.name);
+            let width = width.expect("a width learned over 250 frames");
+            assert!((width - peg.width).abs() < 0.03, "{}: {width} mm", peg.name);
+        }
+    }
     for (peg, noise, method, rms_max, worst_max, centroid_max) in targets {
         let e = row(&rows, peg, noise, method);
         let (rms, worst) = (Errors::rms(&e.angle_deg), Errors::worst(&e.angle_deg));

@@ -4,7 +4,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use reorient::tactile::{ContactPose, PAD_PITCH_MM, PoseConfig, estimate_pose};
+use reorient::tactile::line_fit::wrap_axis_angle;
+use reorient::tactile::{ContactPose, PAD_PITCH_MM, PoseConfig, PoseEstimator, estimate_pose};
 use serde_json::{Value, json};
 
 use super::contact_file::{RawThreshold, decode_contact_image};
@@ -27,6 +28,7 @@ use super::pose_overlay::write_overlay;
 /// Example:
 ///   reorient pose frame.pbm --json
 ///   reorient pose a.pgm b.png --peg 6.35,76.2 --overlay pose.png
+///   reorient pose frames/*.pbm --one-grasp --json
 #[derive(Debug, Args)]
 #[command(verbatim_doc_comment)]
 pub struct PoseArgs {
@@ -44,6 +46,12 @@ pub struct PoseArgs {
     /// Print one JSON document (an array, one object per file) instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// The files are successive frames of one grasp, in the order given: estimate them
+    /// as the live loop does, learning the peg's width from the frames that show it
+    /// well and using it as the prior once eight agree (on the short 4 × 40 mm peg
+    /// this halves the angle error of a frame estimated alone). Ignored with --peg.
+    #[arg(long)]
+    pub one_grasp: bool,
     /// Draw each image enlarged with the centroid, axis and edge lines into OUT.png
     /// (with several files: OUT-1.png, OUT-2.png, …).
     #[arg(long, value_name = "OUT.png")]
@@ -77,8 +85,16 @@ pub fn run(args: &PoseArgs) -> Result<()> {
         frames.push(frame);
     }
     let mut records = Vec::with_capacity(frames.len());
+    let mut grasp = args.one_grasp.then(|| PoseEstimator::new(config.clone()));
     for (k, (path, frame)) in args.files.iter().zip(&frames).enumerate() {
-        let pose = estimate_pose(&frame.image, &config);
+        let pose = match grasp.as_mut() {
+            // The output angle stays in [−90°, 90°), not unwrapped over the files.
+            Some(estimator) => estimator.estimate(&frame.image).map(|p| ContactPose {
+                axis_angle: wrap_axis_angle(p.axis_angle),
+                ..p
+            }),
+            None => estimate_pose(&frame.image, &config),
+        };
         if let Some(out) = &args.overlay {
             let target = overlay_path(out, k, args.files.len());
             write_overlay(&target, &frame.image, pose.as_ref().ok())

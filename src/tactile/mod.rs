@@ -17,7 +17,8 @@
 //! 8. [`preimage`]: the footprint centred in the set of all footprints that reproduce
 //!    the frame (its posterior mean), over the taxels' convex hulls ([`hull`]);
 //! 9. [`pose`]: the fusion of the estimates into a [`ContactPose`] with a confidence,
-//!    aware of clipping by the pad border and of short patches.
+//!    aware of clipping by the pad border and of short patches; over a grasp, the
+//!    [`PoseEstimator`] unwraps the angle and learns the peg's width ([`width`]).
 //!
 //! Before the pipeline, [`calibration`] chooses the threshold and compensates creep.
 //!
@@ -36,6 +37,7 @@ pub mod pose;
 pub mod preimage;
 pub mod sides;
 pub mod strip_fit;
+pub mod width;
 
 pub use image::{ContactImage, ImageError, PAD_PITCH_MM, PAD_SIZE_MM, PAD_TAXELS, TAXEL_COUNT};
 pub use pose::{

@@ -44,6 +44,7 @@ use super::moments::{ImageMoments, image_moments};
 use super::preimage::{PreimageConfig, Reproduce, centre_in_preimage};
 use super::sides::{PairingConfig, PegSides, pair_peg_sides};
 use super::strip_fit::{StripFitConfig, fit_strip, with_visible_ends};
+use super::width::{WidthLearner, WidthLearnerConfig};
 
 /// Why a frame gives no pose.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -136,6 +137,11 @@ pub struct ContactPose {
     pub confidence: f64,
     /// Whether the contact touches the pad border.
     pub clipped: bool,
+    /// Whether the footprint reproduces the frame: some footprint near it classifies
+    /// every boundary taxel (but the corners) as the frame does, and the estimate is the
+    /// centroid of all such footprints. A clean frame of a rectangular contact is exact;
+    /// a noisy one, or one the model explains only in part, is not.
+    pub exact: bool,
     /// Contact area after cleanup (mm²).
     pub area: f64,
     /// The moments' estimate.
@@ -227,6 +233,8 @@ struct ModelEstimate {
     /// How loosely the frame pins the angle (rad): the preimage's spread when centred,
     /// else the fit's √(H⁻¹)_θθ.
     angle_spread: f64,
+    /// Whether the footprint is the centroid of a preimage of every boundary taxel.
+    exact: bool,
 }
 
 /// The model's footprint from `seed` (ends set from the patch), if it explains the
@@ -257,6 +265,7 @@ fn centred_model_fit(
             footprint: exact.footprint,
             misfit_share: 0.0,
             angle_spread: exact.angle_spread,
+            exact: true,
         });
     }
     let fit = fit_strip(cleaned, &seed, config.peg_width, &config.strip)?;
@@ -267,14 +276,16 @@ fn centred_model_fit(
     if !explains {
         return None;
     }
-    let (footprint, angle_spread) = match centre(&fit.footprint, Reproduce::AllElseExplained) {
-        Some(c) => (c.footprint, c.angle_spread),
-        None => (fit.footprint, fit.angle_spread),
+    let (footprint, angle_spread, exact) = match centre(&fit.footprint, Reproduce::AllElseExplained)
+    {
+        Some(c) => (c.footprint, c.angle_spread, c.reproduces_all),
+        None => (fit.footprint, fit.angle_spread, false),
     };
     Some(ModelEstimate {
         footprint,
         misfit_share,
         angle_spread,
+        exact,
     })
 }
 
@@ -291,6 +302,7 @@ fn pose_from_moments(moments: &ImageMoments, clipped: bool) -> ContactPose {
         source: PoseSource::Moments,
         confidence: (0.5 * elongation * clip_factor).clamp(0.0, 1.0),
         clipped,
+        exact: false,
         area: moments.area,
         moments: *moments,
         moments_angle: angle,
@@ -401,16 +413,20 @@ fn pose_from_model(model: &ModelEstimate, base: ContactPose) -> ContactPose {
         visible_ends: f.end_points(),
         source: PoseSource::EdgeModel,
         confidence: ((1.0 - model.misfit_share) * pinned).clamp(0.0, 1.0),
+        exact: model.exact,
         footprint: Some(f),
         ..base
     }
 }
 
-/// A pose estimator that unwraps the axis angle over successive frames.
+/// A pose estimator over successive frames of one grasp: it unwraps the axis angle and,
+/// when the peg's width is not given, learns it ([`WidthLearner`]) and uses it as the
+/// prior once learned.
 #[derive(Debug, Clone)]
 pub struct PoseEstimator {
     config: PoseConfig,
     last_angle: Option<f64>,
+    width: WidthLearner,
 }
 
 impl PoseEstimator {
@@ -418,15 +434,51 @@ impl PoseEstimator {
         Self {
             config,
             last_angle: None,
+            width: WidthLearner::new(WidthLearnerConfig::default()),
         }
     }
 
     /// The pose in this frame, its axis angle the representative (mod π) nearest the
-    /// previous frame's. A frame without a pose keeps the previous angle.
+    /// previous frame's. A frame without a pose keeps the previous angle; a frame without
+    /// contact forgets the learned width.
+    ///
+    /// With a learned width the frame is estimated with it as the prior, and that pose
+    /// is kept only if it reproduces the frame ([`ContactPose::exact`]); else (another
+    /// peg, a patch grown by creep, noise) the frame is estimated with the width free,
+    /// and that estimate, when exact, is a new width sample.
     pub fn estimate(&mut self, image: &ContactImage) -> Result<ContactPose, NoPose> {
-        let mut pose = estimate_pose(image, &self.config)?;
+        let mut pose = self.estimate_with_width(image).inspect_err(|reason| {
+            if *reason == NoPose::NoContact {
+                self.width.reset();
+            }
+        })?;
         pose.axis_angle = unwrap_axis_angle(pose.axis_angle, self.last_angle);
         self.last_angle = Some(pose.axis_angle);
+        Ok(pose)
+    }
+
+    /// The width the estimator uses as its prior: the configured one, else the learned
+    /// one once learned.
+    pub fn width_prior(&self) -> Option<f64> {
+        self.config.peg_width.or_else(|| self.width.width())
+    }
+
+    fn estimate_with_width(&mut self, image: &ContactImage) -> Result<ContactPose, NoPose> {
+        if self.config.peg_width.is_some() || self.config.method != PoseMethod::Fused {
+            return estimate_pose(image, &self.config);
+        }
+        if let Some(width) = self.width.width() {
+            let prior = PoseConfig {
+                peg_width: Some(width),
+                ..self.config.clone()
+            };
+            let pose = estimate_pose(image, &prior)?;
+            if pose.exact {
+                return Ok(pose);
+            }
+        }
+        let pose = estimate_pose(image, &self.config)?;
+        self.width.observe(&pose);
         Ok(pose)
     }
 }
