@@ -19,6 +19,18 @@ fn write_pbm(dir: &Path, name: &str, image: &ContactImage) -> PathBuf {
     path
 }
 
+/// The records of a successful `reorient pose … --json`: one JSON array.
+fn json_records(args: &[&str]) -> Vec<Value> {
+    let out = reorient(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: Value = serde_json::from_slice(&out.stdout).expect("one JSON document");
+    doc.as_array().expect("an array").clone()
+}
+
 fn fails_cleanly(args: &[&str], needle: &str) {
     let out = fails_with(args, needle);
     assert!(out.stdout.is_empty(), "nothing on stdout on error");
@@ -49,14 +61,7 @@ fn json_pose_of_a_rendered_peg_and_reasons_for_bad_frames() {
         "--overlay",
         overlay.to_str().unwrap(),
     ];
-    let out = reorient(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let doc: Value = serde_json::from_slice(&out.stdout).expect("one JSON document");
-    let frames = doc.as_array().expect("an array");
+    let frames = json_records(&args);
     assert_eq!(frames.len(), 3);
     let p = &frames[0];
     let (area, centroid) = true_contact(peg, &pose).unwrap();
@@ -108,14 +113,7 @@ fn one_grasp_learns_the_width_of_the_peg() {
         .collect();
     let mut args = vec!["pose", "--one-grasp", "--json"];
     args.extend(files.iter().map(String::as_str));
-    let out = reorient(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let doc: Value = serde_json::from_slice(&out.stdout).expect("one JSON document");
-    let frames = doc.as_array().expect("an array");
+    let frames = json_records(&args);
     assert_eq!(frames.len(), 16);
     let widths: Vec<f64> = frames
         .iter()
@@ -125,7 +123,7 @@ fn one_grasp_learns_the_width_of_the_peg() {
     let last = widths[15];
     assert!((last - peg.width).abs() < 0.05, "{widths:?}");
     assert!(widths[12..].iter().all(|w| *w == last), "{widths:?}");
-    for f in frames {
+    for f in &frames {
         let angle = f["angle_deg"].as_f64().unwrap();
         assert!((-90.0..90.0).contains(&angle), "{f}");
     }

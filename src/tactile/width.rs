@@ -116,11 +116,16 @@ mod tests {
     use super::*;
     use crate::tactile::{ContactImage, PoseConfig, estimate_pose};
 
+    /// The exact pose of a 4-taxel-wide strip across the pad.
+    fn strip_pose() -> ContactPose {
+        let image = ContactImage::from_fn(|r, c| (20..24).contains(&r) && (2..42).contains(&c));
+        estimate_pose(&image, &PoseConfig::default()).unwrap()
+    }
+
     #[test]
     fn a_median_of_agreeing_samples_and_nothing_before() {
         let mut learner = WidthLearner::new(WidthLearnerConfig::default());
-        let image = ContactImage::from_fn(|r, c| (20..24).contains(&r) && (2..42).contains(&c));
-        let pose = estimate_pose(&image, &PoseConfig::default()).unwrap();
+        let pose = strip_pose();
         for k in 0..7 {
             assert!(learner.observe(&pose), "sample {k}");
             assert_eq!(learner.width(), None, "too few samples");
@@ -147,8 +152,7 @@ mod tests {
     #[test]
     fn disagreeing_samples_give_no_width() {
         let mut learner = WidthLearner::new(WidthLearnerConfig::default());
-        let image = ContactImage::from_fn(|r, c| (20..24).contains(&r) && (2..42).contains(&c));
-        let pose = estimate_pose(&image, &PoseConfig::default()).unwrap();
+        let pose = strip_pose();
         for k in 0..16 {
             let width = if k % 2 == 0 { 4.0 } else { 5.0 };
             learner.observe(&ContactPose {
