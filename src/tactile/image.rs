@@ -149,7 +149,7 @@ pub fn boundary_band(rows: &[u64; PAD_TAXELS], radius: usize) -> [u64; PAD_TAXEL
 }
 
 /// Chebyshev dilation of row masks by `radius` taxels (off the pad stays empty).
-fn dilate(rows: &[u64; PAD_TAXELS], radius: usize) -> [u64; PAD_TAXELS] {
+pub fn dilate(rows: &[u64; PAD_TAXELS], radius: usize) -> [u64; PAD_TAXELS] {
     let across: [u64; PAD_TAXELS] =
         rows.map(|m| (1..=radius).fold(m, |acc, k| acc | m << k | m >> k) & ROW_MASK);
     std::array::from_fn(|r| {

@@ -74,7 +74,7 @@ pub struct PreimageConfig {
 impl Default for PreimageConfig {
     fn default() -> Self {
         Self {
-            band: 1.5 * PAD_PITCH_MM,
+            band: 1.25 * PAD_PITCH_MM,
             bisections: 6,
             nodes: 12,
             max_half_width: 4f64.to_radians(),
@@ -193,10 +193,8 @@ fn constraints_near(
         let mut group = if u >= 0.0 { Group::Upper } else { Group::Lower };
         // At a corner a taxel is cut by two edges and half coverage is no longer centre
         // sampling: such a taxel constrains no single parameter, so it is left out.
-        let near_end = [fit.lo.map(|lo| t - lo), fit.hi.map(|hi| hi - t)]
-            .iter()
-            .flatten()
-            .any(|e| e.abs() < CORNER_RADIUS);
+        let near_end = fit.lo.is_some_and(|lo| (t - lo).abs() < CORNER_RADIUS)
+            || fit.hi.is_some_and(|hi| (hi - t).abs() < CORNER_RADIUS);
         if near_end && side.abs() < CORNER_RADIUS {
             continue;
         }
@@ -394,7 +392,7 @@ fn bracket_end(
     config: &PreimageConfig,
 ) -> f64 {
     let mut inside = 0.0;
-    let mut step = 0.002f64.to_radians();
+    let mut step = 0.01f64.to_radians();
     let outside = loop {
         let trial = inside + step;
         if trial >= config.max_half_width {

@@ -26,7 +26,8 @@ use crate::mechanics::geometry::Vec2;
 
 use super::footprint::Footprint;
 use super::image::{
-    ContactImage, PAD_PITCH_MM, PAD_TAXELS, band_radius, boundary_band, set_taxels, taxel_centre,
+    ContactImage, PAD_PITCH_MM, PAD_TAXELS, band_radius, boundary_band, dilate, set_taxels,
+    taxel_centre,
 };
 
 type Params = SVector<f64, 5>;
@@ -114,8 +115,10 @@ pub fn with_visible_ends(image: &ContactImage, footprint: &Footprint) -> Footpri
     }
     // The end's off taxels lie within three taxels of the patch's last row across it.
     let reach = 2.0 * PAD_PITCH_MM;
-    let band = boundary_band(&rows, 3);
-    let off_near: [u64; PAD_TAXELS] = std::array::from_fn(|r| band[r] & !rows[r]);
+    // The off taxels of the boundary band: an off taxel is near an off taxel (itself),
+    // so only the dilation of the on taxels is needed.
+    let near_on = dilate(&rows, 3);
+    let off_near: [u64; PAD_TAXELS] = std::array::from_fn(|r| near_on[r] & !rows[r]);
     let (mut stops_lo, mut stops_hi) = (false, false);
     for (r, c) in set_taxels(&off_near) {
         let (t, u) = frame.coordinates(taxel_centre(r, c));
