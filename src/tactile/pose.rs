@@ -257,9 +257,8 @@ fn centred_model_fit(
             &config.preimage,
         )
     };
-    if let Some(exact) =
-        centre(&seed, Reproduce::All).filter(|c| plausible_footprint(&c.footprint, moments, config))
-    {
+    let exact = centre(&seed, Reproduce::All);
+    if let Some(exact) = exact.filter(|c| plausible_footprint(&c.footprint, moments, config)) {
         // Every taxel but the corners is reproduced: nothing is misclassified there.
         return Some(ModelEstimate {
             footprint: exact.footprint,
@@ -268,6 +267,13 @@ fn centred_model_fit(
             exact: true,
         });
     }
+    // No footprint near the seed reproduced every taxel: a noisy frame, whose preimage
+    // about the fit is then taken over the taxels the fit explains only.
+    let about_fit = if exact.is_none() {
+        Reproduce::Explained
+    } else {
+        Reproduce::AllElseExplained
+    };
     let fit = fit_strip(cleaned, &seed, config.peg_width, &config.strip)?;
     let misfit_share = fit.misclassified as f64 / fit.boundary_taxels.max(1) as f64;
     let explains = fit.boundary_taxels > 0
@@ -276,8 +282,7 @@ fn centred_model_fit(
     if !explains {
         return None;
     }
-    let (footprint, angle_spread, exact) = match centre(&fit.footprint, Reproduce::AllElseExplained)
-    {
+    let (footprint, angle_spread, exact) = match centre(&fit.footprint, about_fit) {
         Some(c) => (c.footprint, c.angle_spread, c.reproduces_all),
         None => (fit.footprint, fit.angle_spread, false),
     };

@@ -92,6 +92,9 @@ pub enum Reproduce {
     /// footprint classifies correctly: for the model fit's footprint, whose
     /// misclassified taxels are the noise.
     AllElseExplained,
+    /// Only those the given footprint classifies correctly: for the model fit's
+    /// footprint when every taxel was already found irreproducible near its seed.
+    Explained,
 }
 
 /// A footprint centred in its preimage.
@@ -118,7 +121,6 @@ pub fn centre_in_preimage(
     config: &PreimageConfig,
 ) -> Option<Centred> {
     let (constraints, explained) = constraints_near(image, fit, config.band);
-    let all = Grouped::of(constraints.iter());
     let consistent = || {
         Grouped::of(
             constraints
@@ -132,18 +134,24 @@ pub fn centre_in_preimage(
     let margin_of = |cs: &Grouped, theta: f64| slice_margin(&cs.slice_at(theta, fit), known_width);
     // Every taxel first (a clean frame's preimage holds the truth, maybe not the fit);
     // then, if no angle near the fit reproduces them all (noise), those the fit explains.
-    let (constraints, theta0, reproduces_all) =
-        match feasible_angle_near(&|t| margin_of(&all, t), fit.axis_angle, config) {
-            Some(theta) => (all, theta, true),
-            None if reproduce == Reproduce::AllElseExplained => {
-                let consistent = consistent();
-                if volume_of(&consistent, fit.axis_angle) <= 0.0 {
-                    return None;
-                }
-                (consistent, fit.axis_angle, false)
+    let exact = (reproduce != Reproduce::Explained)
+        .then(|| {
+            let all = Grouped::of(constraints.iter());
+            let theta = feasible_angle_near(&|t| margin_of(&all, t), fit.axis_angle, config)?;
+            Some((all, theta))
+        })
+        .flatten();
+    let (constraints, theta0, reproduces_all) = match exact {
+        Some((all, theta)) => (all, theta, true),
+        None if reproduce != Reproduce::All => {
+            let consistent = consistent();
+            if volume_of(&consistent, fit.axis_angle) <= 0.0 {
+                return None;
             }
-            None => return None,
-        };
+            (consistent, fit.axis_angle, false)
+        }
+        None => return None,
+    };
     let volume = |theta: f64| volume_of(&constraints, theta);
     let a = bracket_end(&volume, theta0, -1.0, config);
     let b = bracket_end(&volume, theta0, 1.0, config);
