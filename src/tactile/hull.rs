@@ -22,16 +22,9 @@ fn cross(o: Taxel, a: Taxel, b: Taxel) -> i64 {
 }
 
 /// The hull's vertices (no point strictly inside an edge), in one turning order, from
-/// distinct taxels sorted lexicographically (raster order). Fewer than three taxels are
-/// their own hull.
-pub fn hull_of_raster_ordered(taxels: &[Taxel]) -> Vec<Taxel> {
-    let mut hull = Vec::with_capacity(taxels.len() + 1);
-    hull_of_raster_ordered_into(taxels, &mut hull);
-    hull
-}
-
-/// [`hull_of_raster_ordered`] into `hull` (cleared first), reusing its allocation: the
-/// preimage takes the hulls of eight lists per frame.
+/// distinct taxels sorted lexicographically (raster order), into `hull` (cleared first,
+/// its allocation reused: the preimage takes the hulls of eight lists per frame). Fewer
+/// than three taxels are their own hull.
 pub fn hull_of_raster_ordered_into(taxels: &[Taxel], hull: &mut Vec<Taxel>) {
     debug_assert!(
         taxels.windows(2).all(|w| w[0] < w[1]),
@@ -62,6 +55,12 @@ pub fn hull_of_raster_ordered_into(taxels: &[Taxel], hull: &mut Vec<Taxel>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn hull_of_raster_ordered(taxels: &[Taxel]) -> Vec<Taxel> {
+        let mut hull = Vec::new();
+        hull_of_raster_ordered_into(taxels, &mut hull);
+        hull
+    }
 
     fn support(points: &[Taxel], direction: (f64, f64)) -> f64 {
         points

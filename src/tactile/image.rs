@@ -68,14 +68,6 @@ impl ContactImage {
         }
     }
 
-    /// A bit image from one 44-bit mask per row (bits above 43 are ignored).
-    pub fn from_row_masks(rows: [u64; PAD_TAXELS]) -> Self {
-        Self {
-            rows: rows.map(|m| m & ROW_MASK),
-            raw: None,
-        }
-    }
-
     /// Whether taxel (r, c) is in contact; false outside the pad.
     #[inline]
     pub fn is_contact(&self, r: isize, c: isize) -> bool {

@@ -10,9 +10,12 @@
 //! A width sample is taken from a model pose that reproduces the frame (its boundary
 //! taxels all explained, [`ContactPose::exact`]) on a patch whose sides are long against
 //! its width, so that the width's own preimage is short; the most recent samples are
-//! kept, so a patch that widens slowly (creep) moves the median with it. The median resists the odd frame the model misreads;
-//! the learner forgets everything when the contact is lost (a new grasp may hold
-//! another peg).
+//! kept, so a patch that widens slowly (creep) moves the median with it. The median
+//! resists the odd frame the model misreads; the learner forgets everything when the
+//! contact is lost (a new grasp may hold another peg). The median is recomputed only
+//! when a sample comes in, not on every frame that asks for it.
+
+use std::collections::VecDeque;
 
 use super::pose::{ContactPose, PoseSource};
 
@@ -47,14 +50,17 @@ impl Default for WidthLearnerConfig {
 #[derive(Debug, Clone, Default)]
 pub struct WidthLearner {
     config: WidthLearnerConfig,
-    samples: Vec<f64>,
+    samples: VecDeque<f64>,
+    /// The learned width for the current samples.
+    learned: Option<f64>,
 }
 
 impl WidthLearner {
     pub fn new(config: WidthLearnerConfig) -> Self {
         Self {
             config,
-            samples: Vec::new(),
+            samples: VecDeque::new(),
+            learned: None,
         }
     }
 
@@ -71,27 +77,34 @@ impl WidthLearner {
         if !shows_it {
             return false;
         }
-        if self.samples.len() == self.config.max_samples {
-            self.samples.remove(0);
+        if self.samples.len() >= self.config.max_samples.max(1) {
+            self.samples.pop_front();
         }
-        self.samples.push(width);
+        self.samples.push_back(width);
+        self.learned = self.agreed_median();
         true
     }
 
     /// The learned width (mm): the samples' median, once there are enough and they
     /// agree.
     pub fn width(&self) -> Option<f64> {
+        self.learned
+    }
+
+    fn agreed_median(&self) -> Option<f64> {
         if self.samples.len() < self.config.min_samples.max(1) {
             return None;
         }
-        let centre = median(&self.samples);
-        let deviations: Vec<f64> = self.samples.iter().map(|w| (w - centre).abs()).collect();
+        let samples: Vec<f64> = self.samples.iter().copied().collect();
+        let centre = median(&samples);
+        let deviations: Vec<f64> = samples.iter().map(|w| (w - centre).abs()).collect();
         (median(&deviations) <= self.config.max_spread).then_some(centre)
     }
 
     /// Forget the samples (the contact was lost).
     pub fn reset(&mut self) {
         self.samples.clear();
+        self.learned = None;
     }
 
     /// Samples held.
