@@ -6,7 +6,9 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 
-use reorient::plan::{Pose, Strategy};
+use reorient::geometry::Pose;
+
+use reorient::plan::Strategy;
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
 use reorient::scan::sim::SimConfig;
 use reorient::tui::{App, draw};

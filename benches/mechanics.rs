@@ -4,8 +4,8 @@
 //! peer.
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use reorient::geometry::{Vec2, rotation};
 use reorient::mechanics::fixed_contact::{FixedContactTolerance, rotation_centre_fixed_contact};
-use reorient::mechanics::geometry::{Vec2, rotation};
 use reorient::mechanics::locus::{LocusSpec, ThesisFrame, fixed_contact_locus};
 use reorient::mechanics::{ContactRegion, PressureGrid, rotation_centre_sliding_contact};
 use std::hint::black_box;

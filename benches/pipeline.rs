@@ -12,7 +12,8 @@ use std::collections::VecDeque;
 use std::time::Duration;
 
 use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
-use reorient::plan::{Pose, Strategy};
+use reorient::geometry::Pose;
+use reorient::plan::Strategy;
 use reorient::runtime::Telemetry;
 use reorient::runtime::peg_sim::PegSimConfig;
 use reorient::runtime::pipeline::latency::median_p99;

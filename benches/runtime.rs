@@ -4,7 +4,8 @@
 //! once) by the measured time for how many times faster than real time the loop runs.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use reorient::plan::{Pose, Strategy};
+use reorient::geometry::Pose;
+use reorient::plan::Strategy;
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
 use reorient::runtime::table_sim::{TableSimConfig, run_table_experiment};
 use reorient::scan::sim::SimConfig;

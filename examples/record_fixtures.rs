@@ -7,7 +7,9 @@
 
 use std::path::{Path, PathBuf};
 
-use reorient::plan::{Pose, Strategy};
+use reorient::geometry::Pose;
+
+use reorient::plan::Strategy;
 use reorient::record::metadata::{peg_json, peg_sim_config};
 use reorient::record::{Metadata, Recorder, RecordingSummary};
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};

@@ -6,7 +6,7 @@
 
 use plotters::prelude::*;
 use reorient::control::Gains;
-use reorient::plan::Pose;
+use reorient::geometry::Pose;
 use reorient::runtime::table_sim::{TablePath, TableRun, TableSimConfig, run_table_experiment};
 use reorient::world::block::TableBlock;
 

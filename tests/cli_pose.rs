@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use common::cli::{fails_with, reorient};
 use common::synthetic_frames::{PEGS, PegPose, pbm_text, random_poses, render_frame, true_contact};
-use reorient::mechanics::geometry::Vec2;
+use reorient::geometry::Vec2;
 use reorient::tactile::ContactImage;
 use serde_json::Value;
 

@@ -10,7 +10,9 @@ use ratatui::layout::Rect;
 use ratatui::style::Color;
 use ratatui::widgets::Widget;
 
-use reorient::plan::{Pose, Strategy};
+use reorient::geometry::Pose;
+
+use reorient::plan::Strategy;
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
 use reorient::runtime::stream::{FrameRecord, LineRecord, PoseSummary};
 use reorient::runtime::{LoopCommand, Telemetry};

@@ -8,9 +8,9 @@
 //! their lowest point). Rectangle #1's range is missing from its table; the 5°–135° of
 //! Fig. 2.3 (50°–180° from the x axis) is used.
 
+use reorient::geometry::Vec2;
 use reorient::mechanics::ContactRegion;
 use reorient::mechanics::fixed_contact::FixedContactTolerance;
-use reorient::mechanics::geometry::Vec2;
 use reorient::mechanics::locus::{LocusSpec, ThesisFrame, fixed_contact_locus};
 
 struct Shape {

@@ -5,8 +5,8 @@
 mod common;
 
 use common::brute_force::{Sampled, midpoints, rotation_centre};
+use reorient::geometry::{Vec2, clip_to_box, rotation};
 use reorient::mechanics::fixed_contact::{FixedContactTolerance, rotation_centre_fixed_contact};
-use reorient::mechanics::geometry::{Vec2, clip_to_box, rotation};
 use reorient::mechanics::locus::ThesisFrame;
 use reorient::mechanics::{ContactRegion, PressureGrid};
 

@@ -4,9 +4,9 @@
 //! The reference is accurate to better than 1e-12 relative in every record; the tolerance
 //! asked of the solver is 1e-6 relative, and it is held to 1e-9 here.
 
+use reorient::geometry::Vec2;
 use reorient::mechanics::ContactRegion;
 use reorient::mechanics::fixed_contact::{FixedContactTolerance, rotation_centre_fixed_contact};
-use reorient::mechanics::geometry::Vec2;
 use reorient::mechanics::locus::ThesisFrame;
 use serde_json::Value;
 

@@ -6,8 +6,8 @@
 mod common;
 
 use common::brute_force::{Sampled, midpoints};
+use reorient::geometry::{Vec2, cross, unit};
 use reorient::mechanics::fixed_contact::{FixedContactTolerance, rotation_centre_fixed_contact};
-use reorient::mechanics::geometry::{Vec2, cross, unit};
 use reorient::mechanics::{
     CentreOfRotation, ConeEdge, ContactMode, ContactRegion, rotation_centre_sliding_contact,
 };

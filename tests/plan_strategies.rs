@@ -4,10 +4,11 @@
 //! strategies' defining properties are checked: arc bisection puts the locus centre in
 //! place first, the peg 3-step moves the centre of pressure only in its axial push.
 
-use reorient::mechanics::geometry::{Vec2, unit};
+use reorient::geometry::{Pose, wrap_angle};
+use reorient::geometry::{Vec2, unit};
+use reorient::mechanics::PushGeometry;
 use reorient::plan::{
-    PlanError, PlanLimits, PlanRequest, Pose, PushGeometry, RadiusRule, Segment, Strategy,
-    Workspace, plan, plan_via, wrap_angle,
+    PlanError, PlanLimits, PlanRequest, RadiusRule, Segment, Strategy, Workspace, plan, plan_via,
 };
 
 fn geometry() -> PushGeometry {

@@ -10,7 +10,8 @@ use std::io::Cursor;
 use std::process::Command;
 
 use proptest::prelude::*;
-use reorient::plan::{Pose, Strategy};
+use reorient::geometry::Pose;
+use reorient::plan::Strategy;
 use reorient::record::metadata::peg_sim_config;
 use reorient::record::reprocess::reprocess;
 use reorient::record::{

@@ -9,8 +9,8 @@
 //! on the fixtures as committed.
 
 use reorient::control::estimate::{Observation, PathReference, path_state};
-use reorient::mechanics::geometry::{Vec2, clip_to_box, twice_signed_area};
-use reorient::plan::wrap_angle;
+use reorient::geometry::wrap_angle;
+use reorient::geometry::{Vec2, clip_to_box, twice_signed_area};
 use reorient::record::reprocess::{path_of_step, peg_from_session, reprocess};
 use reorient::record::{Session, read_session};
 use reorient::runtime::Telemetry;

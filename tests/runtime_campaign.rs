@@ -12,7 +12,9 @@
 //! 3-step have no feasible plan in this geometry (their turns need θ = 90°, docs); they
 //! must still stop with a stated reason.
 
-use reorient::plan::{Pose, Strategy};
+use reorient::geometry::Pose;
+
+use reorient::plan::Strategy;
 use reorient::runtime::StopReason;
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, RunSummary, Sensing};
 use reorient::runtime::targets::seeded_target;

@@ -4,7 +4,8 @@
 //! hung up, a board rebooting — are in tests/runtime_pipeline.rs.)
 
 use reorient::control::Gains;
-use reorient::plan::{Pose, Strategy};
+use reorient::geometry::Pose;
+use reorient::plan::Strategy;
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
 use reorient::runtime::reorient::GainDesign;
 use reorient::runtime::{StopReason, Telemetry};

@@ -4,7 +4,8 @@
 use std::time::{Duration, Instant};
 
 use reorient::control::Gains;
-use reorient::plan::{Pose, Strategy};
+use reorient::geometry::Pose;
+use reorient::plan::Strategy;
 use reorient::runtime::live::{AfterStop, Pace, spawn};
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig};
 use reorient::runtime::{LoopCommand, StopReason, Telemetry};

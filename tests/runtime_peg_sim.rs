@@ -3,7 +3,8 @@
 //! the grasp ends in a safe stop with a stated reason.
 
 use reorient::control::Gains;
-use reorient::plan::{Pose, Strategy};
+use reorient::geometry::Pose;
+use reorient::plan::Strategy;
 use reorient::runtime::StopReason;
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, RunSummary, Sensing};
 use reorient::runtime::{LoopCommand, Telemetry};

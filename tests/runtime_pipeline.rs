@@ -8,7 +8,9 @@
 //! Real time cannot be put on a virtual clock, so these runs take about a second each;
 //! every wait is the run's own end, bounded by the supervisor's time limit.
 
-use reorient::plan::{Pose, Strategy};
+use reorient::geometry::Pose;
+
+use reorient::plan::Strategy;
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, RunSummary, Sensing};
 use reorient::runtime::pipeline::world::PhysicsOptions;
 use reorient::runtime::pipeline::{

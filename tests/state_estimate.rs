@@ -3,7 +3,7 @@
 //! as the mirror image of a clockwise one; the scan delay is carried forward.
 
 use reorient::control::estimate::{Observation, PathReference, path_state};
-use reorient::mechanics::geometry::Vec2;
+use reorient::geometry::Vec2;
 use reorient::plant::{Path, PlantState, pose_of};
 
 fn observe(contact: [f64; 2], heading: f64) -> Observation {

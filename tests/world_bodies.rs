@@ -3,12 +3,13 @@
 //! centre-of-pressure shift, and the safe failures (off the pad, pusher in the grasp,
 //! pulling, non-finite input).
 
+use reorient::geometry::Pose;
+use reorient::geometry::pad::pad_side;
+use reorient::geometry::{Vec2, unit};
 use reorient::mechanics::fixed_contact::FixedContactTolerance;
-use reorient::mechanics::geometry::{Vec2, unit};
 use reorient::mechanics::locus::{LocusSpec, fixed_contact_locus};
-use reorient::plan::Pose;
 use reorient::world::block::TableBlock;
-use reorient::world::peg::{InGraspPeg, pad_side};
+use reorient::world::peg::InGraspPeg;
 use reorient::world::pressure::PressureModel;
 use reorient::world::{SlidingBody, SlidingWorld, WorldError};
 

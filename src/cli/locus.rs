@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
+use reorient::geometry::Vec2;
 use reorient::mechanics::fixed_contact::FixedContactTolerance;
-use reorient::mechanics::geometry::Vec2;
 use reorient::mechanics::locus::{
     Locus, LocusSpec, ThesisFrame, fixed_contact_locus, sliding_contact_locus,
 };

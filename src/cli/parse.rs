@@ -5,7 +5,7 @@
 use nalgebra::Complex;
 
 use reorient::control::Gains;
-use reorient::plan::Pose;
+use reorient::geometry::Pose;
 
 /// Parse a comma-separated list of finite numbers, e.g. `-10,-0.7`.
 pub fn finite_list(text: &str) -> Result<Vec<f64>, String> {

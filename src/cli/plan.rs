@@ -5,13 +5,15 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, ValueEnum};
-use reorient::mechanics::geometry::Vec2;
+use reorient::geometry::Vec2;
+use reorient::geometry::pad::pad_side;
+use reorient::geometry::{Pose, wrap_angle};
+use reorient::mechanics::PushGeometry;
 use reorient::plan::{
-    Plan, PlanLimits, PlanRequest, Pose, PushGeometry, RadiusRule, Segment, Strategy, Workspace,
-    plan, plan_via, wrap_angle,
+    Plan, PlanLimits, PlanRequest, RadiusRule, Segment, Strategy, Workspace, plan, plan_via,
 };
 use reorient::world::WorldError;
-use reorient::world::peg::{InGraspPeg, pad_side};
+use reorient::world::peg::InGraspPeg;
 use serde_json::json;
 
 use super::output::{emit, emit_json};

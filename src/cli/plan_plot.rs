@@ -49,7 +49,7 @@ pub fn write_svg(path: &Path, plans: &[Plan], width: f64, length: f64, side: f64
     chart
         .draw_series(LineSeries::new(pad, BLACK.stroke_width(2)))
         .map_err(plot_err)?;
-    let outline = |pose: &reorient::plan::Pose, style: ShapeStyle| {
+    let outline = |pose: &reorient::geometry::Pose, style: ShapeStyle| {
         let mut pts: Vec<(f64, f64)> = peg_outline(pose, width, length)
             .iter()
             .map(|p| (p.x, p.y))

@@ -8,7 +8,7 @@ use anyhow::Result;
 use image::{Rgb, RgbImage};
 use imageproc::drawing::{draw_cross_mut, draw_filled_rect_mut, draw_line_segment_mut};
 use imageproc::rect::Rect;
-use reorient::mechanics::geometry::Vec2;
+use reorient::geometry::Vec2;
 use reorient::tactile::{ContactImage, ContactPose, PAD_PITCH_MM, PAD_SIZE_MM, PAD_TAXELS};
 
 /// Pixels per taxel.

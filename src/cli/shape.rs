@@ -3,8 +3,8 @@
 use std::path::Path;
 
 use anyhow::{Context, Result, anyhow, bail};
-use reorient::mechanics::geometry::Vec2;
-use reorient::mechanics::region::grid::PAD_TAXELS;
+use reorient::geometry::Vec2;
+use reorient::geometry::pad::PAD_TAXELS;
 use reorient::mechanics::{ContactRegion, PressureGrid};
 
 use super::parse::finite_list;

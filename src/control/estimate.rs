@@ -14,8 +14,9 @@
 //! are reported in the mirrored frame (`mirrored`), where the plant and the push law apply
 //! unchanged, and the law's pushing angle is negated back ([`PathState::world_pushing_angle`]).
 
-use crate::mechanics::geometry::{Vec2, perp};
-use crate::plan::{PlannedStep, Segment, wrap_angle};
+use crate::geometry::wrap_angle;
+use crate::geometry::{Vec2, perp};
+use crate::plan::{PlannedStep, Segment};
 
 /// The path the contact point should follow.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -26,8 +26,8 @@ use super::MechanicsError;
 use super::friction::{
     FrictionLoad, fan_integrals, friction_load_rotation, friction_load_translation,
 };
-use super::geometry::{Vec2, cross, perp};
 use super::region::ContactRegion;
+use crate::geometry::{Vec2, cross, perp};
 
 /// Where the object turns.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -24,9 +24,9 @@
 
 use nalgebra::Matrix2;
 
-use super::geometry::{Vec2, cross, perp};
 use super::quadrature::GaussLegendre;
 use super::region::{ContactRegion, WeightedEllipse, WeightedSegment};
+use crate::geometry::{Vec2, cross, perp};
 
 mod far_field;
 
@@ -247,7 +247,7 @@ pub fn friction_load_translation(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mechanics::geometry::Vec2;
+    use crate::geometry::Vec2;
 
     /// The fans about c and the far-field quadrature agree where both are accurate, just
     /// beyond the switch: this checks the quadrature rule's order and the switch distance.
@@ -276,7 +276,7 @@ mod tests {
         for region in &regions {
             let o = region.centre_of_pressure();
             for (k, radii) in [3.2, 4.0, 6.0, 12.0].iter().enumerate() {
-                let dir = crate::mechanics::geometry::unit(0.7 + k as f64);
+                let dir = crate::geometry::unit(0.7 + k as f64);
                 let c = o + dir * (radii * region.size());
                 let contact = o + Vec2::new(-0.9, 0.3) * region.size();
                 let far = far_field::integrals(region, c, contact);

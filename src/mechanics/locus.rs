@@ -11,9 +11,9 @@ use super::MechanicsError;
 use super::fixed_contact::{
     CentreOfRotation, FixedContactTolerance, check_contact, rotation_centre_fixed_contact_from,
 };
-use super::geometry::{Vec2, rotation, unit};
 use super::region::ContactRegion;
 use super::sliding_contact::{ContactMode, rotation_centre_sliding_contact};
+use crate::geometry::{Vec2, rotation, unit};
 
 /// A sweep of pushing angles, in radians from the pure translation line.
 #[derive(Debug, Clone, PartialEq)]

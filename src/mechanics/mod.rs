@@ -24,8 +24,8 @@
 
 pub mod fixed_contact;
 pub mod friction;
-pub mod geometry;
 pub mod locus;
+pub mod push_geometry;
 pub mod quadrature;
 pub mod region;
 pub mod sliding_contact;
@@ -33,6 +33,7 @@ pub mod sliding_contact;
 pub use fixed_contact::{CentreOfRotation, FixedContactSolution, rotation_centre_fixed_contact};
 pub use friction::{FanIntegrals, FrictionLoad};
 pub use locus::{LineFit, Locus, LocusPoint, LocusSpec};
+pub use push_geometry::PushGeometry;
 pub use region::{ContactRegion, PressureGrid};
 pub use sliding_contact::{
     ConeEdge, ContactMode, SlidingContactSolution, rotation_centre_sliding_contact,

@@ -25,8 +25,8 @@ use super::fixed_contact::{
     rotation_centre_fixed_contact,
 };
 use super::friction::fan_integrals;
-use super::geometry::{Vec2, cross, perp, rotation};
 use super::region::ContactRegion;
+use crate::geometry::{Vec2, cross, perp, rotation};
 
 /// Which edge of the friction cone carries the contact force.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]

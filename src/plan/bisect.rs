@@ -9,7 +9,8 @@
 //! pure translation line.
 
 use super::segment::{Segment, sweep_with_sense};
-use super::{Plan, PlanError, PlanRequest, Pose, Strategy, wrap_angle};
+use super::{Plan, PlanError, PlanRequest, Strategy};
+use crate::geometry::{Pose, wrap_angle};
 
 pub fn plan(start: &Pose, target: &Pose, request: &PlanRequest) -> Result<Vec<Plan>, PlanError> {
     let g = request.geometry;

@@ -26,14 +26,13 @@
 pub mod bisect;
 pub mod one_step;
 pub mod peg3;
-pub mod pose;
 pub mod segment;
 pub mod tangent;
 
-pub use pose::{Pose, PushGeometry, wrap_angle};
 pub use segment::{PushRequirement, Segment, push_requirement};
 
-use crate::mechanics::geometry::Vec2;
+use crate::geometry::{Pose, Vec2};
+use crate::mechanics::PushGeometry;
 
 /// Why planning refused or failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -9,8 +9,9 @@
 use nalgebra::Matrix2;
 
 use super::segment::Segment;
-use super::{Plan, PlanError, PlanRequest, Pose, Strategy, wrap_angle};
-use crate::mechanics::geometry::rotation;
+use super::{Plan, PlanError, PlanRequest, Strategy};
+use crate::geometry::rotation;
+use crate::geometry::{Pose, wrap_angle};
 
 /// Turns smaller than this (rad, 0.25°) are planned as a translation: the centre of such
 /// a turn lies so far along the locus that its pushing angle is below any usable band,

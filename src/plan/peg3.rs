@@ -7,7 +7,9 @@
 //! the axial push may have to be at the far end when the peg must move out.
 
 use super::segment::Segment;
-use super::{Plan, PlanError, PlanRequest, Pose, PushGeometry, Strategy, wrap_angle};
+use super::{Plan, PlanError, PlanRequest, Strategy};
+use crate::geometry::{Pose, wrap_angle};
+use crate::mechanics::PushGeometry;
 
 pub fn plan(start: &Pose, target: &Pose, request: &PlanRequest) -> Result<Vec<Plan>, PlanError> {
     let g = request.geometry;
@@ -78,7 +80,7 @@ pub fn plan(start: &Pose, target: &Pose, request: &PlanRequest) -> Result<Vec<Pl
 
 /// The push geometry at the far end: the pure translation line reversed, the centre of
 /// pressure the same point, the locus as far beyond it as at the contact end.
-fn far_end_geometry(g: &PushGeometry, far: crate::mechanics::geometry::Vec2) -> PushGeometry {
+fn far_end_geometry(g: &PushGeometry, far: crate::geometry::Vec2) -> PushGeometry {
     let cop = g.centre_of_pressure();
     let to_cop = cop - far;
     let b = to_cop.norm();

@@ -1,8 +1,9 @@
 //! The pieces of a plan: rotations about fixed centres and pure translations, and what
 //! each asks of the pusher.
 
-use super::pose::{Pose, PushGeometry};
-use crate::mechanics::geometry::{Vec2, cross, rotation};
+use crate::geometry::Pose;
+use crate::geometry::{Vec2, cross, rotation};
+use crate::mechanics::PushGeometry;
 
 /// One motion of a plan.
 #[derive(Debug, Clone, Copy, PartialEq)]

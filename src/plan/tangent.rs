@@ -23,8 +23,9 @@
 //! The minimum-distance criterion scans k and refines the shortest branch.
 
 use super::segment::{Segment, rotate_point, sweep_with_sense};
-use super::{Plan, PlanError, PlanRequest, Pose, RadiusRule, Strategy};
-use crate::mechanics::geometry::Vec2;
+use super::{Plan, PlanError, PlanRequest, RadiusRule, Strategy};
+use crate::geometry::Pose;
+use crate::geometry::Vec2;
 
 /// Every tangent-arc plan from `start` to `target` under the request's radius rule.
 pub fn plan(start: &Pose, target: &Pose, request: &PlanRequest) -> Result<Vec<Plan>, PlanError> {

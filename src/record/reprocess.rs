@@ -25,8 +25,8 @@ use serde_json::Value;
 
 use super::reader::Session;
 use crate::control::estimate::{Observation, PathReference, path_state};
-use crate::mechanics::geometry::{Vec2, unit};
-use crate::plan::wrap_angle;
+use crate::geometry::wrap_angle;
+use crate::geometry::{Vec2, unit};
 use crate::runtime::Telemetry;
 use crate::runtime::stream::{
     CycleRecord, PlanRecord, PoseRecord, StepRecord, TruthRecord, pose_of_array,

@@ -14,7 +14,7 @@ use crate::arm::board::sim::{SimBoard, SimBoardConfig};
 use crate::arm::board::{Axis, AxisSet, Board, BoardError, BoardSetup, StopKind};
 use crate::arm::cartesian::{CartesianConfig, CartesianVelocityController, ToolVelocity};
 use crate::arm::kinematics::JointPositions;
-use crate::mechanics::geometry::{Vec2, rotation};
+use crate::geometry::{Vec2, rotation};
 
 /// Where the arm's base frame 0 sits in the workspace.
 #[derive(Debug, Clone, Copy, PartialEq)]

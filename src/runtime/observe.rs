@@ -10,8 +10,8 @@
 
 use super::reorient::PegObservation;
 use crate::control::estimate::Observation;
-use crate::mechanics::geometry::{Vec2, unit};
-use crate::plan::{Pose, wrap_angle};
+use crate::geometry::{Pose, wrap_angle};
+use crate::geometry::{Vec2, unit};
 use crate::scan::Frame;
 use crate::tactile::{ContactImage, ContactPose};
 use crate::world::SlidingBody;

@@ -26,7 +26,7 @@ use super::stream::{
 use super::supervisor::{Observations, StopReason, Supervisor, SupervisorConfig};
 use super::telemetry::TelemetryBus;
 use crate::arm::cartesian::CartesianConfig;
-use crate::plan::{Pose, wrap_angle};
+use crate::geometry::{Pose, wrap_angle};
 use crate::scan::clock::{Clock, VirtualClock};
 use crate::scan::sim::{SimConfig, SimScanner};
 use crate::scan::{ScanEvent, ScanSettings, Scanner};
@@ -81,7 +81,7 @@ pub struct PegSimConfig {
 
 impl Default for PegSimConfig {
     fn default() -> Self {
-        let side = crate::world::peg::pad_side();
+        let side = crate::geometry::pad::pad_side();
         Self {
             peg: InGraspPeg::default(),
             start: Pose::new(0.5 * side, 0.5 * side, 0.0),

@@ -8,12 +8,13 @@ use nalgebra::Complex;
 use crate::control::estimate::{Observation, PathReference, PathState, path_state};
 use crate::control::placement::place_plant_poles;
 use crate::control::{Command, Gains, PushLaw};
-use crate::mechanics::geometry::{Vec2, unit};
-use crate::plan::{
-    Plan, PlanLimits, PlanRequest, Pose, PushGeometry, RadiusRule, Strategy, Workspace, plan,
-};
+use crate::geometry::Pose;
+use crate::geometry::pad::pad_side;
+use crate::geometry::{Vec2, unit};
+use crate::mechanics::PushGeometry;
+use crate::plan::{Plan, PlanLimits, PlanRequest, RadiusRule, Strategy, Workspace, plan};
 use crate::plant::{Plant, PlantState};
-use crate::world::peg::{InGraspPeg, pad_side};
+use crate::world::peg::InGraspPeg;
 
 /// How the sequencer picks its gains for each segment.
 #[derive(Debug, Clone, PartialEq)]

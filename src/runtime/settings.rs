@@ -33,7 +33,8 @@ use super::peg_sim::PegSimConfig;
 use super::reorient::GainDesign;
 use super::supervisor::SupervisorConfig;
 use crate::control::Gains;
-use crate::plan::{Pose, Strategy};
+use crate::geometry::Pose;
+use crate::plan::Strategy;
 
 /// Why a settings file or value cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -25,7 +25,7 @@
 
 use super::peg_sim::PegSimConfig;
 use super::reorient::{ReorientConfig, feasible_plan_for, plan_request};
-use crate::plan::Pose;
+use crate::geometry::Pose;
 use crate::world::peg::InGraspPeg;
 
 /// The range the targets are drawn from.

@@ -12,7 +12,7 @@
 //! extended by replication (a one-sided difference there), so a patch clipped by the
 //! border gets no spurious edge along it.
 
-use crate::mechanics::geometry::Vec2;
+use crate::geometry::Vec2;
 
 use super::image::{ContactImage, PAD_PITCH_MM, PAD_TAXELS, ROW_MASK, taxel_centre};
 

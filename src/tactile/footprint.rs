@@ -6,7 +6,7 @@
 //! cos θ). The footprint is |u − offset| ≤ width/2 and lo ≤ t ≤ hi, where an end that is
 //! not seen on the pad is absent (the peg runs on past the border).
 
-use crate::mechanics::geometry::{Vec2, clip_to_box, perp, twice_signed_area, unit};
+use crate::geometry::{Vec2, clip_to_box, perp, twice_signed_area, unit};
 
 use super::image::{PAD_SIZE_MM, pad_centre};
 

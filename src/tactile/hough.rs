@@ -24,7 +24,7 @@ use std::borrow::Cow;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
-use crate::mechanics::geometry::Vec2;
+use crate::geometry::Vec2;
 
 use super::edges::EdgePoint;
 use super::image::{PAD_PITCH_MM, PAD_SIZE_MM, pad_centre};

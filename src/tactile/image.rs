@@ -7,8 +7,8 @@
 
 use std::sync::Arc;
 
-use crate::mechanics::geometry::Vec2;
-pub use crate::mechanics::region::grid::{PAD_PITCH_MM, PAD_TAXELS};
+use crate::geometry::Vec2;
+pub use crate::geometry::pad::{PAD_PITCH_MM, PAD_TAXELS};
 
 /// Number of taxels in a frame.
 pub const TAXEL_COUNT: usize = PAD_TAXELS * PAD_TAXELS;

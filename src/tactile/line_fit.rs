@@ -6,7 +6,7 @@
 //! added before the principal axis is taken, which is the least-squares fit of lines
 //! constrained to be parallel with free offsets.
 
-use crate::mechanics::geometry::{Vec2, perp, unit};
+use crate::geometry::{Vec2, perp, unit};
 
 /// Running sums for the centroid and the central scatter matrix of a point set.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

@@ -17,7 +17,7 @@
 //! tan 2θ_p cannot tell the major axis from the minor one; `atan2` resolves the quadrant.
 //! See `docs/thesis-errata.md` and the test below.
 
-use crate::mechanics::geometry::Vec2;
+use crate::geometry::Vec2;
 
 use super::image::{ContactImage, PAD_PITCH_MM, PAD_TAXELS, set_taxels, taxel_centre};
 

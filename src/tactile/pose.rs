@@ -32,7 +32,7 @@ use std::f64::consts::FRAC_PI_2;
 #[cfg(test)]
 use std::f64::consts::PI;
 
-use crate::mechanics::geometry::Vec2;
+use crate::geometry::Vec2;
 
 use super::cleanup::clean_contact_image;
 use super::edges::centre_difference_edges;

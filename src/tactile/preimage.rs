@@ -21,7 +21,7 @@
 //! the taxels it misclassifies are left out ([`Reproduce::AllElseExplained`]), so the
 //! preimage is never empty at the fit.
 
-use crate::mechanics::geometry::Vec2;
+use crate::geometry::Vec2;
 
 use super::footprint::Footprint;
 use super::hull::{Taxel, hull_of_raster_ordered_into};

@@ -22,7 +22,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use crate::mechanics::geometry::Vec2;
+use crate::geometry::Vec2;
 
 use super::footprint::Footprint;
 use super::image::{

@@ -4,9 +4,9 @@
 
 use super::pressure::PressureModel;
 use super::{SlidingBody, WorldError};
+use crate::geometry::Pose;
+use crate::geometry::{Vec2, unit};
 use crate::mechanics::ContactRegion;
-use crate::mechanics::geometry::{Vec2, unit};
-use crate::plan::Pose;
 
 /// The block: body frame at its centre, sides along the axes, pushed at the corner
 /// (−s/2, −s/2), so the pure translation line runs along the diagonal at 45°.
@@ -45,7 +45,7 @@ impl TableBlock {
     /// offset corrupts is where the corner is (ahead of the shaft the arm's kinematics
     /// place), and so the state d and the pushing direction the corner sees.
     pub fn flange_reading(&self, pose: &Pose, link_angle: f64) -> f64 {
-        crate::plan::wrap_angle(pose.angle + std::f64::consts::FRAC_PI_4 - link_angle)
+        crate::geometry::wrap_angle(pose.angle + std::f64::consts::FRAC_PI_4 - link_angle)
     }
 }
 

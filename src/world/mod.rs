@@ -22,10 +22,10 @@ pub mod net_push;
 pub mod peg;
 pub mod pressure;
 
+use crate::geometry::Pose;
+use crate::geometry::{Vec2, rotation};
 use crate::mechanics::fixed_contact::{FixedContactTolerance, rotation_centre_fixed_contact};
-use crate::mechanics::geometry::{Vec2, rotation};
 use crate::mechanics::{CentreOfRotation, ContactRegion, MechanicsError};
-use crate::plan::Pose;
 
 /// Why the world cannot advance.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -132,7 +132,7 @@ impl<B: SlidingBody> SlidingWorld<B> {
         let mut twist = self.twist_for_contact(pose, contact_velocity)?;
         if offset != Vec2::zeros() {
             for _ in 0..50 {
-                let next = v + crate::mechanics::geometry::perp(offset) * twist.omega;
+                let next = v + crate::geometry::perp(offset) * twist.omega;
                 let change = (next - contact_velocity).norm();
                 contact_velocity = next;
                 twist = self.twist_for_contact(pose, contact_velocity)?;
@@ -217,7 +217,7 @@ fn advance(pose: &Pose, twist: &Twist, h: f64) -> Pose {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mechanics::geometry::unit;
+    use crate::geometry::unit;
 
     /// A body pushed at a constant local angle turns about a constant centre (Fig. 2.9):
     /// the midpoint integration keeps the centre fixed and the body rigid.

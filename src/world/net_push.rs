@@ -11,7 +11,7 @@
 //! where it is and the gap is closed before the next push moves it.
 
 use super::{SlidingBody, SlidingWorld, WorldError};
-use crate::mechanics::geometry::Vec2;
+use crate::geometry::Vec2;
 
 /// The pusher's motion not yet passed to the world.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

@@ -5,12 +5,13 @@
 
 use super::pressure::PressureModel;
 use super::{SlidingBody, WorldError};
+use crate::geometry::Pose;
+use crate::geometry::pad::pad_side;
+use crate::geometry::{Vec2, clip_to_box, rotation, twice_signed_area};
 use crate::mechanics::ContactRegion;
+use crate::mechanics::PushGeometry;
 use crate::mechanics::fixed_contact::FixedContactTolerance;
-use crate::mechanics::geometry::{Vec2, clip_to_box, rotation, twice_signed_area};
 use crate::mechanics::locus::{LocusSpec, fixed_contact_locus};
-use crate::mechanics::region::grid::{PAD_PITCH_MM, PAD_TAXELS};
-use crate::plan::{Pose, PushGeometry};
 
 /// Where the V-notch holds the peg.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -44,11 +45,6 @@ impl Default for InGraspPeg {
             pressure: PressureModel::default(),
         }
     }
-}
-
-/// The pad's side (mm).
-pub fn pad_side() -> f64 {
-    PAD_TAXELS as f64 * PAD_PITCH_MM
 }
 
 impl InGraspPeg {

@@ -9,7 +9,7 @@
 //! action gives the gradient along the push d̂: ∫ p (x − x̄)·d̂ dA = μ P h, so
 //! g = μ A h / I_d with I_d = ∫ ((x − x̄)·d̂)² dA (A the area, μ the support friction).
 
-use crate::mechanics::geometry::Vec2;
+use crate::geometry::Vec2;
 use crate::mechanics::region::grid::covered_fraction;
 use crate::mechanics::{ContactRegion, PressureGrid};
 

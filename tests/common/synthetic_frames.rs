@@ -17,8 +17,8 @@
 
 #![allow(dead_code)]
 
+use reorient::geometry::{Vec2, clip_to_box, rotation};
 use reorient::mechanics::PressureGrid;
-use reorient::mechanics::geometry::{Vec2, clip_to_box, rotation};
 use reorient::tactile::footprint::polygon_area_centroid;
 use reorient::tactile::image::TAXEL_COUNT;
 use reorient::tactile::{ContactImage, PAD_PITCH_MM, PAD_SIZE_MM, PAD_TAXELS};

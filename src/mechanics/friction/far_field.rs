@@ -17,7 +17,7 @@ use std::sync::OnceLock;
 use nalgebra::Matrix2;
 
 use super::FanIntegrals;
-use crate::mechanics::geometry::{Vec2, cross};
+use crate::geometry::{Vec2, cross};
 use crate::mechanics::quadrature::GaussLegendre;
 use crate::mechanics::region::ContactRegion;
 

@@ -2,7 +2,7 @@
 
 use nalgebra::Matrix2;
 
-use crate::mechanics::geometry::{Vec2, rotation};
+use crate::geometry::{Vec2, rotation};
 
 /// A whole ellipse x(s) = q + R(γ) (A cos s, B sin s), counter-clockwise, with its
 /// pressure as weight.

@@ -1,13 +1,10 @@
 //! Pressure grids: one pressure per cell, as a tactile array reports it.
 
 use super::WeightedSegment;
+use crate::geometry::{Vec2, clip_to_box, twice_signed_area};
 use crate::mechanics::MechanicsError;
-use crate::mechanics::geometry::{Vec2, clip_to_box, twice_signed_area};
 
-/// Rows and columns of the tactile pad (the array model's).
-pub const PAD_TAXELS: usize = reorient_sensor::array::ARRAY_SIZE as usize;
-/// The pad's taxel pitch (mm): 50 mil.
-pub const PAD_PITCH_MM: f64 = reorient_sensor::array::PITCH_MM;
+use crate::geometry::pad::{PAD_PITCH_MM, PAD_TAXELS};
 
 /// A grid of cells with uniform pressure each. Cell (r, c) covers
 /// [x₀ + c·pitch, x₀ + (c+1)·pitch] × [y₀ + r·pitch, y₀ + (r+1)·pitch]: row index along y,

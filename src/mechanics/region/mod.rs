@@ -22,7 +22,7 @@ pub(crate) use ellipse::WeightedEllipse;
 pub use grid::PressureGrid;
 
 use super::MechanicsError;
-use super::geometry::{Vec2, cross, rotation};
+use crate::geometry::{Vec2, cross, rotation};
 
 /// A directed boundary edge a → b carrying `weight` (the pressure on its left minus the
 /// pressure on its right).
@@ -364,7 +364,7 @@ mod tests {
     fn ellipse_moments_match_closed_form() {
         let e = ContactRegion::ellipse(Vec2::new(1.0, 2.0), 2.0, 0.5, 0.3, 1.0).unwrap();
         assert!((e.load() - std::f64::consts::PI).abs() < 1e-14);
-        assert!((e.variance_along(crate::mechanics::geometry::unit(0.3)) - 1.0).abs() < 1e-14);
+        assert!((e.variance_along(crate::geometry::unit(0.3)) - 1.0).abs() < 1e-14);
     }
 
     #[test]

@@ -1,9 +1,9 @@
 //! Validation of simple polygons.
 
-use crate::mechanics::MechanicsError;
-use crate::mechanics::geometry::{
+use crate::geometry::{
     Vec2, cross, distance_to_segment, segments_intersect, twice_signed_area, winding_number,
 };
+use crate::mechanics::MechanicsError;
 
 /// The polygon's vertices, counter-clockwise, after checking that it is finite, has three
 /// distinct vertices, a non-zero area and no crossing edges. Repeated consecutive vertices

@@ -19,7 +19,7 @@ use super::world::SharedTruth;
 use crate::arm::board::drive::DriveError;
 use crate::arm::board::{Board, Lifecycle};
 use crate::arm::kinematics::JointPositions;
-use crate::plan::Pose;
+use crate::geometry::Pose;
 use crate::runtime::arm_rig::ArmRig;
 use crate::runtime::observe::{HeadingTracker, peg_pose_from_tactile};
 use crate::runtime::peg_sim::{

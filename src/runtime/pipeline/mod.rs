@@ -45,7 +45,7 @@ use super::stream::{LoopCommand, Telemetry};
 use super::supervisor::{Supervisor, SupervisorConfig};
 use super::telemetry::TelemetryBus;
 use crate::arm::cartesian::CartesianConfig;
-use crate::plan::Pose;
+use crate::geometry::Pose;
 use crate::scan::sim::SimConfig;
 use crate::tactile::PoseConfig;
 use crate::world::peg::InGraspPeg;

@@ -18,8 +18,8 @@ use crate::arm::board::{
     Axis, AxisSet, Board, BoardError, BoardSetup, Breakpoint, Fault, Lifecycle, PidFilter, Status,
     StopKind, Trajectory,
 };
-use crate::mechanics::geometry::Vec2;
-use crate::plan::Pose;
+use crate::geometry::Pose;
+use crate::geometry::Vec2;
 use crate::runtime::arm_rig::ArmFrame;
 use crate::runtime::peg_sim::PegSimConfig;
 use crate::world::SlidingWorld;

@@ -1,4 +1,13 @@
-//! Small planar-geometry helpers shared by the contact regions and the solvers.
+//! The shared planar-geometry kernel: vectors, rotations, polygon measures and clipping
+//! ([`mod@self`]), poses and angle wrapping ([`pose`]), and the tactile pad's frame and
+//! constants ([`pad`]). Every room above uses these; this room uses only nalgebra and the
+//! sensor crate's exact clip (which the firmware-side crate owns, being `no_std`: the host
+//! re-exports it here rather than a physics room borrowing it from a device crate).
+
+pub mod pad;
+pub mod pose;
+
+pub use pose::{Pose, wrap_angle};
 
 use nalgebra::{Matrix2, Vector2};
 
