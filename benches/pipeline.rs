@@ -14,11 +14,11 @@ use std::time::Duration;
 use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
 use reorient::geometry::Pose;
 use reorient::plan::Strategy;
-use reorient::runtime::Telemetry;
 use reorient::runtime::peg_sim::PegSimConfig;
 use reorient::runtime::pipeline::latency::median_p99;
 use reorient::runtime::pipeline::{BoardBackend, Pipeline, PipelineConfig, SensorBackend};
 use reorient::scan::sim::SimConfig;
+use reorient::telemetry::Telemetry;
 use reorient_sensor::emulator::FaultSpec;
 
 fn axial_push() -> PegSimConfig {

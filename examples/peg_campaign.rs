@@ -5,8 +5,8 @@
 //! `cargo run --release --example peg_campaign -- [TARGETS] [FIRST_SEED]`
 
 use reorient::plan::Strategy;
+use reorient::runtime::peg_sim::seeded_target;
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, RunSummary, Sensing};
-use reorient::runtime::targets::seeded_target;
 use reorient::scan::sim::SimConfig;
 
 fn quantile(v: &mut [f64], q: f64) -> f64 {

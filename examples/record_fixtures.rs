@@ -13,13 +13,13 @@ use reorient::plan::Strategy;
 use reorient::record::metadata::{peg_json, peg_sim_config};
 use reorient::record::{Metadata, Recorder, RecordingSummary};
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
-use reorient::runtime::stream::{FrameRecord, PoseRecord, TruthRecord, pose_array};
 use reorient::runtime::table_sim::{TablePath, TableSimConfig, run_table_experiment};
-use reorient::runtime::{Telemetry, TelemetryBus};
 use reorient::scan::clock::VirtualClock;
 use reorient::scan::sim::{SimConfig, SimScanner};
 use reorient::scan::{ScanEvent, ScanSettings, Scanner};
 use reorient::tactile::{ContactImage, PoseConfig, PoseEstimator};
+use reorient::telemetry::records::{FrameRecord, PoseRecord, TruthRecord, pose_array};
+use reorient::telemetry::{Telemetry, TelemetryBus};
 use reorient_sensor::protocol::FrameMode;
 use serde_json::json;
 

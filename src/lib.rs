@@ -54,6 +54,7 @@
 
 pub mod arm;
 pub mod control;
+pub mod estimate;
 pub mod geometry;
 pub mod mechanics;
 pub mod plan;
@@ -62,5 +63,6 @@ pub mod record;
 pub mod runtime;
 pub mod scan;
 pub mod tactile;
+pub mod telemetry;
 pub mod tui;
 pub mod world;

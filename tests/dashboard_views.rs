@@ -14,9 +14,9 @@ use reorient::geometry::Pose;
 
 use reorient::plan::Strategy;
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
-use reorient::runtime::stream::{FrameRecord, LineRecord, PoseSummary};
-use reorient::runtime::{LoopCommand, Telemetry};
 use reorient::scan::sim::SimConfig;
+use reorient::telemetry::records::{FrameRecord, LineRecord, PoseSummary};
+use reorient::telemetry::{LoopCommand, Telemetry};
 use reorient::tui::heatmap::{
     AXIS, CENTROID, EDGE, HeatMap, OFF, ON, contact_colours, level_colour, raw_colours,
 };

@@ -18,9 +18,9 @@ use reorient::record::{
     Channel, Metadata, Recorder, RecordingError, SessionWriter, read_session, read_session_bytes,
 };
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
-use reorient::runtime::stream::FrameRecord;
-use reorient::runtime::{Telemetry, TelemetryBus};
 use reorient::scan::sim::SimConfig;
+use reorient::telemetry::records::FrameRecord;
+use reorient::telemetry::{Telemetry, TelemetryBus};
 
 fn tactile_config() -> PegSimConfig {
     let mut config = PegSimConfig {

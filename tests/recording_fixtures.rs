@@ -8,15 +8,15 @@
 //! recorded plan step. Tolerances are stated at each assertion, with the figures measured
 //! on the fixtures as committed.
 
-use reorient::control::estimate::{Observation, PathReference, path_state};
+use reorient::estimate::{Observation, PathReference, path_state};
 use reorient::geometry::wrap_angle;
 use reorient::geometry::{Vec2, clip_to_box, twice_signed_area};
 use reorient::record::reprocess::{path_of_step, peg_from_session, reprocess};
 use reorient::record::{Session, read_session};
-use reorient::runtime::Telemetry;
-use reorient::runtime::stream::{CycleRecord, PlanRecord, TruthRecord, pose_of_array};
-use reorient::runtime::supervisor::StopReason;
 use reorient::tactile::{ContactImage, PAD_SIZE_MM, PoseConfig, PoseEstimator};
+use reorient::telemetry::StopReason;
+use reorient::telemetry::Telemetry;
+use reorient::telemetry::records::{CycleRecord, PlanRecord, TruthRecord, pose_of_array};
 use reorient::world::SlidingBody;
 
 fn fixture(name: &str) -> Session {

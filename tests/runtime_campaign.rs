@@ -15,10 +15,10 @@
 use reorient::geometry::Pose;
 
 use reorient::plan::Strategy;
-use reorient::runtime::StopReason;
+use reorient::runtime::peg_sim::seeded_target;
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, RunSummary, Sensing};
-use reorient::runtime::targets::seeded_target;
 use reorient::scan::sim::SimConfig;
+use reorient::telemetry::StopReason;
 
 const SEEDS: std::ops::RangeInclusive<u64> = 1..=20;
 

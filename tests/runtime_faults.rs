@@ -6,10 +6,10 @@
 use reorient::control::Gains;
 use reorient::geometry::Pose;
 use reorient::plan::Strategy;
+use reorient::plan::sequencer::GainDesign;
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
-use reorient::runtime::reorient::GainDesign;
-use reorient::runtime::{StopReason, Telemetry};
 use reorient::scan::sim::SimConfig;
+use reorient::telemetry::{StopReason, Telemetry};
 
 #[test]
 fn a_target_off_the_pad_is_refused_before_any_push() {

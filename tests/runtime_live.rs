@@ -8,7 +8,7 @@ use reorient::geometry::Pose;
 use reorient::plan::Strategy;
 use reorient::runtime::live::{AfterStop, Pace, spawn};
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig};
-use reorient::runtime::{LoopCommand, StopReason, Telemetry};
+use reorient::telemetry::{LoopCommand, StopReason, Telemetry};
 
 /// A push along the peg's axis: one translation, reached in about a second.
 fn axial(advance_mm: f64) -> PegSimConfig {

@@ -5,10 +5,10 @@
 use reorient::control::Gains;
 use reorient::geometry::Pose;
 use reorient::plan::Strategy;
-use reorient::runtime::StopReason;
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, RunSummary, Sensing};
-use reorient::runtime::{LoopCommand, Telemetry};
 use reorient::scan::sim::SimConfig;
+use reorient::telemetry::StopReason;
+use reorient::telemetry::{LoopCommand, Telemetry};
 
 /// A target one arc away: a turn by `sweep_deg` about the locus point that a push at
 /// `theta_deg` turns about (straight-line locus), on the `side` (±1) of the line.

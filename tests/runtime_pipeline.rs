@@ -16,8 +16,8 @@ use reorient::runtime::pipeline::world::PhysicsOptions;
 use reorient::runtime::pipeline::{
     BoardBackend, Pipeline, PipelineConfig, PipelineError, SensorBackend, spawn_pipeline,
 };
-use reorient::runtime::{StopReason, Telemetry};
 use reorient::scan::sim::SimConfig;
+use reorient::telemetry::{StopReason, Telemetry};
 use reorient_sensor::emulator::FaultSpec;
 
 const SEED: u64 = 7;

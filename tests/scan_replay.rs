@@ -13,13 +13,13 @@ use std::time::Instant;
 
 use common::mcap_chunk_offsets;
 use reorient::record::{Metadata, ScanRecorder, read_session};
-use reorient::runtime::Telemetry;
 use reorient::scan::replay::{ReplayConfig, ReplayScanner, ReplaySpeed};
 use reorient::scan::runner::{RunEnd, RunOptions, spawn};
 use reorient::scan::sim::{SimConfig, SimScanner, default_scene};
 use reorient::scan::{
     Clock, Frame, RealClock, ScanError, ScanEvent, ScanSettings, Scanner, VirtualClock,
 };
+use reorient::telemetry::Telemetry;
 use reorient_sensor::protocol::FrameMode;
 
 /// Capture `n` frames of the default scene at `rate_hz` in raw mode into `path`.

@@ -2,7 +2,7 @@
 //! model at known (φ, d) on its path is read back as (φ, d); a counter-clockwise arc reads
 //! as the mirror image of a clockwise one; the scan delay is carried forward.
 
-use reorient::control::estimate::{Observation, PathReference, path_state};
+use reorient::estimate::{Observation, PathReference, path_state};
 use reorient::geometry::Vec2;
 use reorient::plant::{Path, PlantState, pose_of};
 

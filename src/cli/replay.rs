@@ -9,7 +9,7 @@ use anyhow::{Context, bail};
 use clap::Args;
 use reorient::record::reprocess::{ReprocessReport, reprocess};
 use reorient::record::{ChannelInfo, Session, Truncation, read_session};
-use reorient::runtime::Telemetry;
+use reorient::telemetry::Telemetry;
 use serde::Serialize;
 
 use super::output::{emit, emit_json};

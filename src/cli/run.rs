@@ -5,13 +5,13 @@ use std::path::PathBuf;
 
 use anyhow::{Context, anyhow, bail};
 use clap::{Args, ValueEnum};
+use reorient::plan::sequencer::GainDesign;
 use reorient::runtime::live::{AfterStop, Pace, spawn};
+use reorient::runtime::peg_sim::seeded_target;
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, RunSummary, Sensing};
 use reorient::runtime::pipeline::{BoardBackend, Pipeline, PipelineConfig, SensorBackend};
-use reorient::runtime::reorient::GainDesign;
 use reorient::runtime::settings::RunSettings;
 use reorient::runtime::table_sim::{TablePath, TableSimConfig, run_table_experiment};
-use reorient::runtime::targets::seeded_target;
 use reorient::scan::sim::SimConfig;
 use reorient::scan::spec;
 use reorient::tactile::calibration::{Calibration, load_calibration};

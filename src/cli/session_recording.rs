@@ -7,9 +7,9 @@ use anyhow::Context;
 use reorient::record::metadata::{Metadata, peg_sim_config};
 use reorient::record::recorder::{Recorder, RecorderHandle};
 use reorient::runtime::peg_sim::PegSimConfig;
-use reorient::runtime::{Telemetry, TelemetrySubscriber};
 use reorient::tactile::calibration::Calibration;
 use reorient::tactile::calibration::file::rfc3339_utc;
+use reorient::telemetry::{Telemetry, TelemetrySubscriber};
 use reorient::tui::RecordToggle;
 
 /// Records a recorder may fall behind by before the oldest are dropped: ten seconds of a
@@ -89,9 +89,9 @@ pub fn dashboard_toggle(
 mod tests {
     use super::*;
     use reorient::record::reader::read_session;
-    use reorient::runtime::StopReason;
-    use reorient::runtime::TelemetryBus;
-    use reorient::runtime::stream::StoppedRecord;
+    use reorient::telemetry::StopReason;
+    use reorient::telemetry::TelemetryBus;
+    use reorient::telemetry::records::StoppedRecord;
 
     fn stop(t: f64) -> Telemetry {
         Telemetry::Stopped(StoppedRecord {

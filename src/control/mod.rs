@@ -9,12 +9,9 @@
 //!   state), and the z-plane poles of the sampled loop with its input held.
 //! - [`placement`]: pole placement by Bass–Gura (eq. 4.10) and by Ackermann's formula.
 //! - [`simulate_closed_loop`]: the law sampling a [`crate::plant`] model.
-//! - [`estimate`]: the plant states φ, d of an observed object relative to a planned
-//!   path segment, with the scan delay carried forward.
 
 pub mod analysis;
 mod closed_loop;
-pub mod estimate;
 mod law;
 pub mod placement;
 

@@ -27,7 +27,9 @@ pub mod bisect;
 pub mod one_step;
 pub mod peg3;
 pub mod segment;
+pub mod sequencer;
 pub mod tangent;
+pub mod targets;
 
 pub use segment::{PushRequirement, Segment, push_requirement};
 

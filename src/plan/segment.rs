@@ -1,6 +1,8 @@
 //! The pieces of a plan: rotations about fixed centres and pure translations, and what
 //! each asks of the pusher.
 
+use super::PlannedStep;
+use crate::estimate::PathReference;
 use crate::geometry::Pose;
 use crate::geometry::{Vec2, cross, rotation};
 use crate::mechanics::PushGeometry;
@@ -116,4 +118,31 @@ pub fn sweep_with_sense(from: Vec2, to: Vec2, sense: f64) -> f64 {
 /// The point `p` turned by `sweep` about `centre`.
 pub fn rotate_point(p: Vec2, centre: Vec2, sweep: f64) -> Vec2 {
     centre + rotation(sweep) * (p - centre)
+}
+
+/// Where the planned steps meet state estimation: the path the contact should follow is
+/// the one a planned step moves it along.
+impl PathReference {
+    /// The path the contact follows during a planned step.
+    pub fn of_step(step: &PlannedStep) -> Self {
+        let contact = step.start.to_world(step.geometry.contact);
+        match step.segment {
+            Segment::Arc { centre, sweep } => {
+                let r = contact - centre;
+                PathReference::Arc {
+                    centre,
+                    rho: r.norm(),
+                    start_angle: r.y.atan2(r.x),
+                    sweep,
+                }
+            }
+            Segment::Translation { offset } => PathReference::Line {
+                origin: contact,
+                direction: offset
+                    .try_normalize(0.0)
+                    .unwrap_or_else(|| step.start.direction_to_world(step.geometry.ptl())),
+                length: offset.norm(),
+            },
+        }
+    }
 }

@@ -4,7 +4,7 @@
 //! The tactile images use Foxglove's schemas (`foxglove.RawImage`,
 //! `foxglove.ImageAnnotations`) with the fields and types Foxglove publishes, so the
 //! images and the pose overlay open in Foxglove as they are. Everything else is a
-//! `reorient.*` schema written from the serde types of [`crate::runtime::stream`]; those
+//! `reorient.*` schema written from the serde types of [`crate::telemetry::records`]; those
 //! schemas forbid unknown fields, so a field added to a record without its schema fails
 //! the schema tests instead of going unrecorded.
 

@@ -14,8 +14,8 @@ use serde_json::{Value, json};
 
 use super::channels::Channel;
 use super::overlay::pose_overlay;
-use crate::runtime::Telemetry;
-use crate::runtime::stream::FrameRecord;
+use crate::telemetry::Telemetry;
+use crate::telemetry::records::FrameRecord;
 
 /// The image frame of the tactile channels: the pad frame S.
 pub const PAD_FRAME_ID: &str = "pad";
@@ -241,8 +241,8 @@ pub fn decode_record(channel: Channel, data: &[u8]) -> Result<Option<Telemetry>,
 mod tests {
     use super::*;
     use crate::record::channels::conforms;
-    use crate::runtime::stream::{StatusRecord, StoppedRecord};
-    use crate::runtime::supervisor::StopReason;
+    use crate::telemetry::StopReason;
+    use crate::telemetry::records::{StatusRecord, StoppedRecord};
 
     #[test]
     fn a_raw_frame_is_three_messages_tied_by_sequence_and_time() {

@@ -13,7 +13,7 @@ use serde::Serialize;
 use serde_json::{Value, json};
 
 use crate::runtime::peg_sim::{PegSimConfig, Sensing};
-use crate::runtime::stream::pose_array;
+use crate::telemetry::records::pose_array;
 use crate::world::peg::{InGraspPeg, PegContact};
 
 /// The writer's record at the start of every recording.

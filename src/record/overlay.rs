@@ -9,8 +9,8 @@
 use serde_json::{Value, json};
 
 use super::encode::foxglove_time;
-use crate::runtime::stream::{LineRecord, PoseRecord};
 use crate::tactile::{PAD_PITCH_MM, PAD_TAXELS};
+use crate::telemetry::records::{LineRecord, PoseRecord};
 
 /// Half the drawn axis, pixels: it spans most of the pad.
 const AXIS_HALF_PX: f64 = 18.0;
@@ -128,7 +128,7 @@ fn clipped_to_pad(line: &LineRecord) -> Option<[Value; 2]> {
 mod tests {
     use super::*;
     use crate::record::channels::{Channel, conforms};
-    use crate::runtime::stream::PoseSummary;
+    use crate::telemetry::records::PoseSummary;
 
     fn record(lines: Vec<LineRecord>) -> PoseRecord {
         PoseRecord {

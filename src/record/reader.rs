@@ -19,8 +19,8 @@ use super::RecordingError;
 use super::channels::Channel;
 use super::encode::{DeviceStamp, FrameStamp, decode_image, decode_record};
 use super::metadata::Metadata;
-use crate::runtime::Telemetry;
-use crate::runtime::stream::FrameRecord;
+use crate::telemetry::Telemetry;
+use crate::telemetry::records::FrameRecord;
 
 /// The largest chunk (uncompressed) the reader opens; the writer's are about 256 KiB.
 const MAX_CHUNK_BYTES: u64 = 64 * 1024 * 1024;

@@ -23,7 +23,7 @@ use crossbeam_channel::{Receiver, Sender, bounded, select};
 use super::RecordingError;
 use super::metadata::Metadata;
 use super::writer::{RecordingSummary, SessionWriter};
-use crate::runtime::{Telemetry, TelemetrySubscriber};
+use crate::telemetry::{Telemetry, TelemetrySubscriber};
 
 /// A recording opened and waiting for its stream.
 pub struct Recorder {

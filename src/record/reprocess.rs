@@ -24,14 +24,14 @@ use serde::Serialize;
 use serde_json::Value;
 
 use super::reader::Session;
-use crate::control::estimate::{Observation, PathReference, path_state};
+use crate::estimate::{Observation, PathReference, path_state};
 use crate::geometry::wrap_angle;
 use crate::geometry::{Vec2, unit};
-use crate::runtime::Telemetry;
-use crate::runtime::stream::{
+use crate::tactile::{ContactImage, PoseConfig, PoseEstimator};
+use crate::telemetry::Telemetry;
+use crate::telemetry::records::{
     CycleRecord, PlanRecord, PoseRecord, StepRecord, TruthRecord, pose_of_array,
 };
-use crate::tactile::{ContactImage, PoseConfig, PoseEstimator};
 use crate::world::SlidingBody;
 use crate::world::peg::{InGraspPeg, PegContact};
 

@@ -24,9 +24,9 @@ use super::encode::log_time_ns;
 use super::metadata::Metadata;
 use super::reader::Session;
 use super::writer::{RecordingSummary, SessionWriter};
-use crate::runtime::Telemetry;
 use crate::scan::frame::packed;
 use crate::scan::{Frame, Hello};
+use crate::telemetry::Telemetry;
 
 /// The metadata record holding the device's Hello.
 pub const DEVICE_RECORD: &str = "device";

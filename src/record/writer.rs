@@ -26,9 +26,9 @@ use super::RecordingError;
 use super::channels::{Channel, MESSAGE_ENCODING, SCHEMA_ENCODING};
 use super::encode::{DeviceStamp, encode, log_time_ns};
 use super::metadata::{Metadata, RECORDER_RECORD, REORIENT_RECORD};
-use crate::runtime::Telemetry;
-use crate::runtime::stream::FrameRecord;
 use crate::scan::Frame;
+use crate::telemetry::Telemetry;
+use crate::telemetry::records::FrameRecord;
 
 /// A chunk is closed once its messages pass this many bytes (uncompressed).
 pub const CHUNK_BYTES: usize = 256 * 1024;

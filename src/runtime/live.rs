@@ -12,9 +12,9 @@ use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TryRecvError, unbounded};
 
-use super::peg_sim::{PegSim, RunSummary};
-use super::stream::LoopCommand;
-use super::supervisor::StopReason;
+use crate::runtime::peg_sim::{PegSim, RunSummary};
+use crate::telemetry::StopReason;
+use crate::telemetry::records::LoopCommand;
 
 /// How a run relates to the wall clock.
 #[derive(Debug, Clone, Copy, PartialEq)]

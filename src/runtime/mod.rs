@@ -11,19 +11,12 @@
 
 pub mod arm_rig;
 pub mod live;
-pub mod observe;
 pub mod peg_sim;
 pub mod pipeline;
-pub mod reorient;
 pub mod settings;
-pub mod stream;
 pub mod supervisor;
 pub mod table_sim;
-pub mod targets;
-pub mod telemetry;
 
 /// The clocks are the scanners' (`scan::clock`): one notion of time for the whole loop.
 pub use crate::scan::clock::{Clock, RealClock, VirtualClock};
-pub use stream::{LoopCommand, Telemetry};
-pub use supervisor::{Observations, StopReason, Supervisor, SupervisorConfig};
-pub use telemetry::{TelemetryBus, TelemetrySubscriber};
+pub use supervisor::{Observations, Supervisor, SupervisorConfig};

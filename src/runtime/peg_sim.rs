@@ -16,23 +16,25 @@ use serde::Serialize;
 
 use std::sync::{Arc, Mutex};
 
-use super::arm_rig::ArmRig;
-use super::observe::{HeadingTracker, peg_pose_from_tactile};
-use super::reorient::{Decision, PegObservation, ReorientConfig, Reorienter};
-use super::stream::{
-    CycleRecord, FrameRecord, LoopCommand, PlanRecord, PoseRecord, StatusRecord, StoppedRecord,
-    Telemetry, TruthRecord,
-};
-use super::supervisor::{Observations, StopReason, Supervisor, SupervisorConfig};
-use super::telemetry::TelemetryBus;
 use crate::arm::cartesian::CartesianConfig;
+use crate::estimate::PegObservation;
+use crate::estimate::{HeadingTracker, peg_pose_from_tactile};
 use crate::geometry::{Pose, wrap_angle};
+use crate::plan::sequencer::{Decision, ReorientConfig, Reorienter};
+use crate::runtime::arm_rig::ArmRig;
+use crate::runtime::supervisor::{Observations, Supervisor, SupervisorConfig};
 use crate::scan::clock::{Clock, VirtualClock};
 use crate::scan::sim::{SimConfig, SimScanner};
 use crate::scan::{ScanEvent, ScanSettings, Scanner};
 use crate::tactile::calibration::onset::DEFAULT_TOUCHED_LEVEL;
 use crate::tactile::calibration::{CreepCompensator, CreepLaw};
 use crate::tactile::{ContactImage, PoseConfig, PoseEstimator};
+use crate::telemetry::StopReason;
+use crate::telemetry::bus::TelemetryBus;
+use crate::telemetry::records::{
+    CycleRecord, FrameRecord, LoopCommand, PlanRecord, PoseRecord, StatusRecord, StoppedRecord,
+    Telemetry, TruthRecord,
+};
 use crate::world::net_push::NetPush;
 use crate::world::peg::InGraspPeg;
 use crate::world::{SlidingWorld, WorldError};
@@ -721,4 +723,19 @@ fn next_frame(scanner: &mut SimScanner<VirtualClock>) -> Result<crate::scan::Fra
         }
     }
     Err("no frame among the scanner's events".into())
+}
+
+/// The target for `seed` in issue 8's range for the run `config` describes (its peg,
+/// start and sequencer settings).
+pub fn seeded_target(
+    seed: u64,
+    config: &PegSimConfig,
+) -> Result<Pose, crate::plan::targets::TargetError> {
+    crate::plan::targets::seeded_target_in(
+        seed,
+        &config.peg,
+        &config.start,
+        &config.reorient,
+        &crate::plan::targets::TargetSpec::default(),
+    )
 }

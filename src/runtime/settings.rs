@@ -29,12 +29,12 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use super::peg_sim::PegSimConfig;
-use super::reorient::GainDesign;
-use super::supervisor::SupervisorConfig;
 use crate::control::Gains;
 use crate::geometry::Pose;
 use crate::plan::Strategy;
+use crate::plan::sequencer::GainDesign;
+use crate::runtime::peg_sim::PegSimConfig;
+use crate::runtime::supervisor::SupervisorConfig;
 
 /// Why a settings file or value cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

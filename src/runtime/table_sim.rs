@@ -7,17 +7,17 @@
 
 use serde::Serialize;
 
-use super::arm_rig::ArmRig;
-use super::stream::{
-    CycleRecord, PlanRecord, StepRecord, StoppedRecord, Telemetry, TruthRecord, pose_of_array,
-};
-use super::supervisor::StopReason;
 use crate::arm::cartesian::CartesianConfig;
-use crate::control::estimate::{Observation, PathReference, path_state};
 use crate::control::{Gains, PushLaw};
+use crate::estimate::{Observation, PathReference, path_state};
 use crate::geometry::Pose;
 use crate::geometry::{Vec2, rotation, unit};
 use crate::plant::{Plant, PlantState};
+use crate::runtime::arm_rig::ArmRig;
+use crate::telemetry::StopReason;
+use crate::telemetry::records::{
+    CycleRecord, PlanRecord, StepRecord, StoppedRecord, Telemetry, TruthRecord, pose_of_array,
+};
 use crate::world::block::TableBlock;
 use crate::world::{SlidingBody, SlidingWorld, WorldError};
 

@@ -41,6 +41,14 @@ pub struct FrameStamp {
 }
 
 impl Frame {
+    /// The bit image of this frame, for the pose estimator.
+    pub fn contact_image(
+        &self,
+    ) -> Result<crate::tactile::ContactImage, crate::tactile::ImageError> {
+        let bits = (0..self.taxel_count()).map(|k| self.is_on(k)).collect();
+        crate::tactile::ContactImage::from_bits(bits)
+    }
+
     /// A frame from a decoded wire frame: the bit image as sent (mode 0) or computed from
     /// the levels against the frame's threshold (mode 1).
     pub fn from_wire(stamp: FrameStamp, wire: &WireFrame<'_>) -> Self {

@@ -11,9 +11,9 @@ use super::replay::Replay;
 use crate::control::Gains;
 use crate::geometry::Pose;
 use crate::plan::Strategy;
-use crate::runtime::stream::pose_of_array;
-use crate::runtime::{LoopCommand, Telemetry};
 use crate::tactile::calibration::Calibration;
+use crate::telemetry::records::pose_of_array;
+use crate::telemetry::{LoopCommand, Telemetry};
 
 /// The views.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

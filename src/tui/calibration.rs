@@ -6,7 +6,6 @@
 
 use std::collections::VecDeque;
 
-use crate::runtime::stream::FrameRecord;
 use crate::tactile::calibration::file::{CreepCalibration, CreepFitSource, ThresholdCalibration};
 use crate::tactile::calibration::onset::DEFAULT_TOUCHED_LEVEL;
 use crate::tactile::calibration::threshold::otsu_threshold;
@@ -14,6 +13,7 @@ use crate::tactile::calibration::{
     Calibration, CreepFit, CreepFitOptions, HoldRecorder, ThresholdMethod, fit_creep_law,
     rfc3339_utc,
 };
+use crate::telemetry::records::FrameRecord;
 
 /// Levels per histogram bin.
 pub const BIN_LEVELS: usize = 8;

@@ -21,7 +21,7 @@ use ratatui::DefaultTerminal;
 use super::app::{App, Effect};
 use super::view::draw;
 use crate::runtime::live::LiveHandle;
-use crate::runtime::{LoopCommand, Telemetry, TelemetrySubscriber};
+use crate::telemetry::{LoopCommand, Telemetry, TelemetrySubscriber};
 
 /// The fastest redraw: 30 frames per second.
 pub const FRAME_PERIOD: Duration = Duration::from_millis(33);

@@ -11,8 +11,8 @@ use ratatui::layout::Rect;
 use ratatui::style::Color;
 use ratatui::widgets::Widget;
 
-use crate::runtime::stream::{FrameRecord, PoseSummary};
 use crate::tactile::image::PAD_PITCH_MM as PITCH_MM;
+use crate::telemetry::records::{FrameRecord, PoseSummary};
 
 /// Colours of the thresholded image and its overlays.
 pub const OFF: Color = Color::Rgb(28, 28, 36);

@@ -2,8 +2,8 @@
 //! threshold and the creep, and the replay of a recorded session, drawn with ratatui on
 //! crossterm.
 //!
-//! It observes the loop's telemetry ([`crate::runtime::Telemetry`]) and talks to it only
-//! through [`crate::runtime::LoopCommand`]s; it never sits in the control path.
+//! It observes the loop's telemetry ([`crate::telemetry::Telemetry`]) and talks to it only
+//! through [`crate::telemetry::LoopCommand`]s; it never sits in the control path.
 //!
 //! - [`picture`]: what the loop looks like, every telemetry record applied in order;
 //! - [`app`]: the dashboard's state (view, freeze, editors, calibration, replay) and what

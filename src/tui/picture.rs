@@ -3,8 +3,8 @@
 
 use std::collections::VecDeque;
 
-use crate::runtime::Telemetry;
-use crate::runtime::stream::{
+use crate::telemetry::Telemetry;
+use crate::telemetry::records::{
     CycleRecord, FrameRecord, PlanRecord, PoseRecord, StatusRecord, StoppedRecord, TruthRecord,
 };
 
@@ -120,7 +120,7 @@ impl LoopPicture {
 }
 
 /// A stop reason as words: its kind, then its fields (numbers to two decimals).
-pub fn stop_words(reason: &crate::runtime::StopReason) -> String {
+pub fn stop_words(reason: &crate::telemetry::StopReason) -> String {
     let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(reason) else {
         return format!("{reason:?}");
     };

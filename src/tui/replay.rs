@@ -4,7 +4,7 @@
 //! the charts draw the whole session's histories with the cursor marked.
 
 use super::picture::LoopPicture;
-use crate::runtime::Telemetry;
+use crate::telemetry::Telemetry;
 
 /// The fixed step of the step keys (s).
 pub const STEP_S: f64 = 0.1;

@@ -6,7 +6,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Widget};
 
 use super::app::App;
-use crate::runtime::stream::{CycleRecord, PoseRecord};
+use crate::telemetry::records::{CycleRecord, PoseRecord};
 
 /// The panel's lines.
 pub fn state_lines(app: &App) -> Vec<Line<'static>> {

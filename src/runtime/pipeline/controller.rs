@@ -1,5 +1,5 @@
 //! The controller thread: state estimation from each frame's [`ContactPose`] and the arm's
-//! joints (the shared [`crate::runtime::observe`] logic of the lockstep simulation), the
+//! joints (the shared [`crate::estimate`] logic of the lockstep simulation), the
 //! sequencer, the supervisor, and the board through the cartesian controller. It owns the
 //! telemetry bus, so the stream is published from one thread in the loop's order.
 //!
@@ -19,19 +19,21 @@ use super::world::SharedTruth;
 use crate::arm::board::drive::DriveError;
 use crate::arm::board::{Board, Lifecycle};
 use crate::arm::kinematics::JointPositions;
+use crate::estimate::PegObservation;
+use crate::estimate::{HeadingTracker, peg_pose_from_tactile};
 use crate::geometry::Pose;
+use crate::plan::sequencer::{Decision, Reorienter};
 use crate::runtime::arm_rig::ArmRig;
-use crate::runtime::observe::{HeadingTracker, peg_pose_from_tactile};
 use crate::runtime::peg_sim::{
     CommandEffect, PlanPublisher, PushCounts, RunSummary, obey_operator,
 };
-use crate::runtime::reorient::{Decision, PegObservation, Reorienter};
-use crate::runtime::stream::{
+use crate::runtime::supervisor::{Observations, Supervisor};
+use crate::telemetry::StopReason;
+use crate::telemetry::bus::{TelemetryBus, TelemetrySubscriber};
+use crate::telemetry::records::{
     CycleRecord, FrameRecord, LoopCommand, PoseRecord, StatusRecord, StoppedRecord, Telemetry,
     TruthRecord,
 };
-use crate::runtime::supervisor::{Observations, StopReason, Supervisor};
-use crate::runtime::telemetry::{TelemetryBus, TelemetrySubscriber};
 use crate::world::peg::InGraspPeg;
 
 /// Control periods without a frame after which the arm is held.

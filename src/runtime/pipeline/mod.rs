@@ -40,14 +40,14 @@ use self::controller::{ControllerInputs, ControllerParts, run_controller};
 use self::stages::{ScannerHealth, ScannerLinks, run_pose, run_scanner};
 use self::world::PhysicsOptions;
 use super::peg_sim::{PegSimConfig, RunSummary};
-use super::reorient::{ReorientConfig, Reorienter};
-use super::stream::{LoopCommand, Telemetry};
-use super::supervisor::{Supervisor, SupervisorConfig};
-use super::telemetry::TelemetryBus;
 use crate::arm::cartesian::CartesianConfig;
 use crate::geometry::Pose;
+use crate::plan::sequencer::{ReorientConfig, Reorienter};
+use crate::runtime::supervisor::{Supervisor, SupervisorConfig};
 use crate::scan::sim::SimConfig;
 use crate::tactile::PoseConfig;
+use crate::telemetry::bus::TelemetryBus;
+use crate::telemetry::records::{LoopCommand, Telemetry};
 use crate::world::peg::InGraspPeg;
 use reorient_sensor::emulator::FaultSpec;
 

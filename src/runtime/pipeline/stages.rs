@@ -13,10 +13,9 @@ use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, RecvTimeoutError, Sender};
 
-use crate::runtime::observe::contact_image;
-use crate::runtime::telemetry::{TelemetryBus, TelemetrySubscriber};
 use crate::scan::{Frame, LifecycleState, ScanEvent, ScanStats, Scanner};
 use crate::tactile::{ContactPose, NoPose, PoseConfig, PoseEstimator};
+use crate::telemetry::bus::{TelemetryBus, TelemetrySubscriber};
 
 /// A frame and the moment the scanner thread received it.
 #[derive(Debug, Clone)]
@@ -120,7 +119,11 @@ pub fn run_pose(
     while !stop.load(Ordering::Relaxed) {
         match input.receiver.recv_timeout(POSE_POLL) {
             Ok(arrived) => {
-                let result = contact_image(&arrived.frame).map(|image| estimator.estimate(&image));
+                let result = arrived
+                    .frame
+                    .contact_image()
+                    .map(|image| estimator.estimate(&image))
+                    .map_err(|e| e.to_string());
                 output.publish(&Posed { arrived, result });
             }
             Err(RecvTimeoutError::Timeout) => {}

@@ -8,14 +8,21 @@
 //! pressure, and the peg's centre lies half a length along it from the contact. The pure
 //! translation line runs from the contact to the centre of pressure.
 
-use super::reorient::PegObservation;
-use crate::control::estimate::Observation;
+use crate::estimate::Observation;
 use crate::geometry::{Pose, wrap_angle};
 use crate::geometry::{Vec2, unit};
-use crate::scan::Frame;
-use crate::tactile::{ContactImage, ContactPose};
+use crate::tactile::ContactPose;
 use crate::world::SlidingBody;
 use crate::world::peg::InGraspPeg;
+
+/// What the peg is seen to be doing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PegObservation {
+    /// The peg's pose (centre, axis angle) in the pad frame.
+    pub pose: Pose,
+    /// The contact point and pure-translation-line heading for the state estimator.
+    pub estimator: Observation,
+}
 
 /// The peg's pose and the heading of its pure translation line (rad), from the tactile
 /// estimate `seen` and the `contact`.
@@ -31,12 +38,6 @@ pub fn peg_pose_from_tactile(peg: &InGraspPeg, contact: Vec2, seen: &ContactPose
         angle: axis.y.atan2(axis.x),
     };
     (pose, to_centre.y.atan2(to_centre.x))
-}
-
-/// The bit image of `frame` for the pose estimator.
-pub fn contact_image(frame: &Frame) -> Result<ContactImage, String> {
-    let bits = (0..frame.taxel_count()).map(|k| frame.is_on(k)).collect();
-    ContactImage::from_bits(bits).map_err(|e| e.to_string())
 }
 
 /// The heading's rate of change from consecutive observations, for carrying the scan delay

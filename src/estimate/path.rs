@@ -16,7 +16,6 @@
 
 use crate::geometry::wrap_angle;
 use crate::geometry::{Vec2, perp};
-use crate::plan::{PlannedStep, Segment};
 
 /// The path the contact point should follow.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,31 +34,6 @@ pub enum PathReference {
         start_angle: f64,
         sweep: f64,
     },
-}
-
-impl PathReference {
-    /// The path the contact follows during a planned step.
-    pub fn of_step(step: &PlannedStep) -> Self {
-        let contact = step.start.to_world(step.geometry.contact);
-        match step.segment {
-            Segment::Arc { centre, sweep } => {
-                let r = contact - centre;
-                PathReference::Arc {
-                    centre,
-                    rho: r.norm(),
-                    start_angle: r.y.atan2(r.x),
-                    sweep,
-                }
-            }
-            Segment::Translation { offset } => PathReference::Line {
-                origin: contact,
-                direction: offset
-                    .try_normalize(0.0)
-                    .unwrap_or_else(|| step.start.direction_to_world(step.geometry.ptl())),
-                length: offset.norm(),
-            },
-        }
-    }
 }
 
 /// What is observed of the object.

@@ -9,15 +9,17 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::reorient::{Decision, PegObservation};
-use super::supervisor::StopReason;
+use crate::plan::sequencer::Decision;
+
 use crate::control::Gains;
+use crate::estimate::PegObservation;
 use crate::geometry::Pose;
 use crate::geometry::Vec2;
 use crate::plan::{Plan, Segment, Strategy};
 use crate::scan::Frame;
 use crate::tactile::calibration::CreepLaw;
 use crate::tactile::{ContactPose, NoPose};
+use crate::telemetry::StopReason;
 use crate::world::peg::InGraspPeg;
 
 /// One record of the telemetry stream.

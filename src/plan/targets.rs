@@ -23,9 +23,8 @@
 //! in 370 is kept (docs/runtime.md), some 20 s of planning for 20 targets in a release
 //! build.
 
-use super::peg_sim::PegSimConfig;
-use super::reorient::{ReorientConfig, feasible_plan_for, plan_request};
 use crate::geometry::Pose;
+use crate::plan::sequencer::{ReorientConfig, feasible_plan_for, plan_request};
 use crate::world::peg::InGraspPeg;
 
 /// The range the targets are drawn from.
@@ -82,18 +81,6 @@ impl SplitMix64 {
     fn uniform(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
-}
-
-/// The target for `seed` in issue 8's range for the run `config` describes (its peg,
-/// start and sequencer settings).
-pub fn seeded_target(seed: u64, config: &PegSimConfig) -> Result<Pose, TargetError> {
-    seeded_target_in(
-        seed,
-        &config.peg,
-        &config.start,
-        &config.reorient,
-        &TargetSpec::default(),
-    )
 }
 
 /// The target for `seed` drawn from `spec`, kept when `reorient`'s strategy plans a
@@ -159,13 +146,19 @@ mod tests {
 
     #[test]
     fn refuses_an_empty_range() {
-        let c = PegSimConfig::default();
+        let c = crate::plan::sequencer::ReorientConfig::default();
         let spec = TargetSpec {
             rotation: (0.5, 0.2),
             ..TargetSpec::default()
         };
         assert!(matches!(
-            seeded_target_in(1, &c.peg, &c.start, &c.reorient, &spec),
+            seeded_target_in(
+                1,
+                &InGraspPeg::default(),
+                &Pose::new(27.94, 27.94, 0.0),
+                &c,
+                &spec
+            ),
             Err(TargetError::BadSpec(_))
         ));
     }

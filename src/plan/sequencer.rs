@@ -5,9 +5,9 @@
 
 use nalgebra::Complex;
 
-use crate::control::estimate::{Observation, PathReference, PathState, path_state};
 use crate::control::placement::place_plant_poles;
 use crate::control::{Command, Gains, PushLaw};
+use crate::estimate::{PathReference, PathState, PegObservation, path_state};
 use crate::geometry::Pose;
 use crate::geometry::pad::pad_side;
 use crate::geometry::{Vec2, unit};
@@ -159,15 +159,6 @@ pub fn feasible_plan_for(
                 config.band.1.to_degrees()
             )
         })
-}
-
-/// What the peg is seen to be doing.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PegObservation {
-    /// The peg's pose (centre, axis angle) in the pad frame.
-    pub pose: Pose,
-    /// The contact point and pure-translation-line heading for the state estimator.
-    pub estimator: Observation,
 }
 
 /// The sequencer's output for one control cycle.
