@@ -22,9 +22,9 @@ use std::time::Duration;
 
 use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
+use reorient::record::replay::{ReplayConfig, ReplayScanner, ReplaySpeed};
 use reorient::record::{Metadata, ScanRecorder};
 use reorient::scan::parallel::{ParallelScanner, SimulatedPort};
-use reorient::scan::replay::{ReplayConfig, ReplayScanner, ReplaySpeed};
 use reorient::scan::serial::{SerialConfig, SerialScanner};
 use reorient::scan::sim::{SimConfig, SimScanner, default_scene};
 use reorient::scan::{Frame, ScanEvent, ScanSettings, Scanner, VirtualClock};

@@ -94,7 +94,7 @@ fn a_recording_replays_to_the_same_statistics() {
 /// recording keeps everything a scanner delivers.
 #[test]
 fn scan_record_keeps_every_frame_exactly() {
-    use reorient::scan::replay::read_recording;
+    use reorient::record::replay::read_recording;
     let dir = tempfile::tempdir().unwrap();
     let first = dir.path().join("first.mcap");
     let second = dir.path().join("second.mcap");

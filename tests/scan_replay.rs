@@ -12,8 +12,8 @@ use std::path::Path;
 use std::time::Instant;
 
 use common::mcap_chunk_offsets;
+use reorient::record::replay::{ReplayConfig, ReplayScanner, ReplaySpeed};
 use reorient::record::{Metadata, ScanRecorder, read_session};
-use reorient::scan::replay::{ReplayConfig, ReplayScanner, ReplaySpeed};
 use reorient::scan::runner::{RunEnd, RunOptions, spawn};
 use reorient::scan::sim::{SimConfig, SimScanner, default_scene};
 use reorient::scan::{

@@ -6,13 +6,13 @@
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
+use crate::cli::sensor_select::{SelectOptions, build_scanner};
+use crate::cli::sensor_spec::SensorSpec;
 use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
+use reorient::record::replay::ReplaySpeed;
 use reorient::scan::procedure::{next_frame, sweep_areas};
-use reorient::scan::replay::ReplaySpeed;
-use reorient::scan::select::{SelectOptions, build_scanner};
 use reorient::scan::sim::{SimConfig, SimScanner, default_scene};
-use reorient::scan::spec::SensorSpec;
 use reorient::scan::{Frame, Hello, ScanSettings, Scanner, VirtualClock};
 use reorient::tactile::calibration::creep_area::{AreaSample, fit_creep_from_areas};
 use reorient::tactile::calibration::file::{

@@ -25,6 +25,8 @@ mod pose_overlay;
 pub mod replay;
 pub mod run;
 pub mod scan;
+mod sensor_select;
+pub mod sensor_spec;
 mod session_recording;
 mod shape;
 pub mod simulate;

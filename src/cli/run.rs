@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use crate::cli::sensor_spec as spec;
 use anyhow::{Context, anyhow, bail};
 use clap::{Args, ValueEnum};
 use reorient::plan::sequencer::GainDesign;
@@ -13,7 +14,6 @@ use reorient::runtime::pipeline::{BoardBackend, Pipeline, PipelineConfig, Sensor
 use reorient::runtime::settings::RunSettings;
 use reorient::runtime::table_sim::{TablePath, TableSimConfig, run_table_experiment};
 use reorient::scan::sim::SimConfig;
-use reorient::scan::spec;
 use reorient::tactile::calibration::{Calibration, load_calibration};
 use reorient_sensor::emulator::faults::FaultSpec;
 use serde::Serialize;

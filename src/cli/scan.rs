@@ -4,15 +4,15 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::cli::sensor_select::{SelectOptions, build_scanner};
+use crate::cli::sensor_spec::SensorSpec;
 use anyhow::{Context, anyhow, bail};
 use clap::{Args, ValueEnum};
+use reorient::record::replay::ReplaySpeed;
 use reorient::record::{Metadata, ScanRecorder};
 use reorient::scan::frame::packed;
 use reorient::scan::lifecycle::DEFAULT_THRESHOLD;
-use reorient::scan::replay::ReplaySpeed;
 use reorient::scan::runner::{RunEnd, RunOptions, spawn};
-use reorient::scan::select::{SelectOptions, build_scanner};
-use reorient::scan::spec::SensorSpec;
 use reorient::scan::summary::{ScanSummary, SummaryBuilder};
 use reorient::scan::{Frame, ScanEvent, ScanSettings};
 use reorient::tactile::calibration::file::{CreepCalibration, SensorIdentity};

@@ -20,6 +20,7 @@ pub mod metadata;
 pub mod overlay;
 pub mod reader;
 pub mod recorder;
+pub mod replay;
 pub mod reprocess;
 pub mod scan;
 pub mod writer;

@@ -15,8 +15,9 @@
 //! - Backends: [`sim`] (the array model of `reorient-sensor` rendering caller-supplied
 //!   contacts), [`serial`] (the wire protocol over a serial port), [`parallel`] (the
 //!   thesis's scanning electronics driven from the host through a digital port, appendix
-//!   A2.3), [`replay`] (an MCAP recording, docs/fixtures.md).
-//! - [`spec`]: the `--sensor` syntax that picks a backend.
+//!   A2.3). The replay of a recording is a backend too, but it reads MCAP, so it lives
+//!   with the recordings (`record::replay`): this room knows nothing of MCAP. Choosing a
+//!   backend from a `--sensor` string is the command line's (`reorient scan --help`).
 //! - [`procedure`]: driving a scanner for calibration (frames past other events, a
 //!   threshold sweep).
 
@@ -28,12 +29,9 @@ pub mod lifecycle;
 pub mod parallel;
 pub mod procedure;
 pub mod rate;
-pub mod replay;
 pub mod runner;
-pub mod select;
 pub mod serial;
 pub mod sim;
-pub mod spec;
 pub mod summary;
 pub mod wire;
 

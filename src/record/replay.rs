@@ -27,9 +27,9 @@ use std::collections::VecDeque;
 use crate::record::{self, RecordingError};
 use reorient_sensor::firmware::FirmwareConfig;
 
-use super::lifecycle::Lifecycle;
-use super::rate::RateMeter;
-use super::{
+use crate::scan::lifecycle::Lifecycle;
+use crate::scan::rate::RateMeter;
+use crate::scan::{
     Clock, Frame, Hello, LifecycleState, ScanError, ScanEvent, ScanSettings, ScanStats, Scanner,
     accept_hello,
 };

@@ -8,7 +8,7 @@
 //! - `parallel:sim`: … on the simulated port (the array model behind the digital lines);
 //! - `replay:FILE`: an MCAP recording with frames (docs/fixtures.md, docs/recording.md).
 
-use super::ScanError;
+use reorient::scan::ScanError;
 
 /// The default line rate of `serial:PATH`, the sensor emulator's default.
 pub const DEFAULT_BAUD: u32 = 115_200;

@@ -2,12 +2,12 @@
 //! knows every backend's constructor, so the CLI (and later the runtime) stay the same
 //! whatever the sensor.
 
-use super::parallel::{ParallelScanner, SimulatedPort};
-use super::replay::{ReplayConfig, ReplayScanner, ReplaySpeed};
-use super::serial::{SerialConfig, SerialScanner};
-use super::sim::{SimConfig, SimScanner, default_scene};
-use super::spec::SensorSpec;
-use super::{RealClock, ScanError, Scanner};
+use super::sensor_spec::SensorSpec;
+use reorient::record::replay::{ReplayConfig, ReplayScanner, ReplaySpeed};
+use reorient::scan::parallel::{ParallelScanner, SimulatedPort};
+use reorient::scan::serial::{SerialConfig, SerialScanner};
+use reorient::scan::sim::{SimConfig, SimScanner, default_scene};
+use reorient::scan::{RealClock, ScanError, Scanner};
 
 /// What the backends need besides the spec.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,7 +65,7 @@ pub fn build_scanner(
 
 #[cfg(feature = "gpio")]
 fn gpio_scanner(chip: &str, clock: RealClock) -> Result<Box<dyn Scanner>, ScanError> {
-    use super::parallel::gpio::{GpioLines, GpioPort};
+    use reorient::scan::parallel::gpio::{GpioLines, GpioPort};
     let chip = chip.to_string();
     let open = move || GpioPort::open(&chip, GpioLines::default());
     Ok(Box::new(ParallelScanner::new(Box::new(open), clock)))
@@ -78,7 +78,7 @@ fn gpio_scanner(_chip: &str, _clock: RealClock) -> Result<Box<dyn Scanner>, Scan
 
 #[cfg(feature = "ppdev")]
 fn ppdev_scanner(device: &str, clock: RealClock) -> Result<Box<dyn Scanner>, ScanError> {
-    use super::parallel::ppdev::PpdevPort;
+    use reorient::scan::parallel::ppdev::PpdevPort;
     let device = device.to_string();
     let open = move || PpdevPort::open(&device);
     Ok(Box::new(ParallelScanner::new(Box::new(open), clock)))
