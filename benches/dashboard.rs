@@ -9,16 +9,17 @@ use ratatui::backend::TestBackend;
 use reorient::geometry::Pose;
 
 use reorient::plan::Strategy;
-use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
+use reorient::runtime::lockstep::PegSim;
+use reorient::runtime::scenario::{Scenario, Sensing};
 use reorient::scan::sim::SimConfig;
 use reorient::tui::{App, draw};
 use reorient_sensor::protocol::FrameMode;
 
 fn live_app() -> App {
-    let mut config = PegSimConfig {
+    let mut config = Scenario {
         sensing: Sensing::Tactile(SimConfig::seeded(3)),
         frame_mode: FrameMode::Raw,
-        ..PegSimConfig::default()
+        ..Scenario::default()
     };
     config.reorient.strategy = Strategy::OneStep;
     config.target = Pose::new(config.start.position.x + 10.0, config.start.position.y, 0.0);

@@ -10,8 +10,7 @@ use reorient::mechanics::locus::{LocusSpec, ThesisFrame, fixed_contact_locus};
 use reorient::mechanics::{ContactRegion, PressureGrid, rotation_centre_sliding_contact};
 use std::hint::black_box;
 
-#[path = "../tests/common/brute_force.rs"]
-mod brute_force;
+use reorient::testkit::brute_force;
 
 struct Case {
     name: &'static str,

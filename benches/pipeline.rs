@@ -14,15 +14,15 @@ use std::time::Duration;
 use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
 use reorient::geometry::Pose;
 use reorient::plan::Strategy;
-use reorient::runtime::peg_sim::PegSimConfig;
 use reorient::runtime::pipeline::latency::median_p99;
 use reorient::runtime::pipeline::{BoardBackend, Pipeline, PipelineConfig, SensorBackend};
+use reorient::runtime::scenario::Scenario;
 use reorient::scan::sim::SimConfig;
 use reorient::telemetry::Telemetry;
 use reorient_sensor::emulator::FaultSpec;
 
-fn axial_push() -> PegSimConfig {
-    let mut config = PegSimConfig::default();
+fn axial_push() -> Scenario {
+    let mut config = Scenario::default();
     config.reorient.strategy = Strategy::OneStep;
     config.target = Pose::new(config.start.position.x + 4.0, config.start.position.y, 0.0);
     config

@@ -6,15 +6,16 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use reorient::geometry::Pose;
 use reorient::plan::Strategy;
-use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
+use reorient::runtime::lockstep::PegSim;
+use reorient::runtime::scenario::{Scenario, Sensing};
 use reorient::runtime::table_sim::{TableSimConfig, run_table_experiment};
 use reorient::scan::sim::SimConfig;
 use std::hint::black_box;
 
-fn axial_push(sensing: Sensing) -> PegSimConfig {
-    let mut config = PegSimConfig {
+fn axial_push(sensing: Sensing) -> Scenario {
+    let mut config = Scenario {
         sensing,
-        ..PegSimConfig::default()
+        ..Scenario::default()
     };
     config.reorient.strategy = Strategy::OneStep;
     config.target = Pose::new(config.start.position.x + 6.0, config.start.position.y, 0.0);

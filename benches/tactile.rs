@@ -8,8 +8,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use reorient::tactile::{ContactImage, PoseConfig, PoseMethod, estimate_pose};
 use std::hint::black_box;
 
-#[path = "../tests/common/synthetic_frames.rs"]
-mod synthetic_frames;
+use reorient::testkit::synthetic_frames;
 
 use synthetic_frames::{PEGS, SplitMix64, flip_taxels, random_poses, render_frame};
 

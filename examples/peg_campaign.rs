@@ -5,8 +5,10 @@
 //! `cargo run --release --example peg_campaign -- [TARGETS] [FIRST_SEED]`
 
 use reorient::plan::Strategy;
-use reorient::runtime::peg_sim::seeded_target;
-use reorient::runtime::peg_sim::{PegSim, PegSimConfig, RunSummary, Sensing};
+use reorient::runtime::lockstep::PegSim;
+use reorient::runtime::scenario::seeded_target;
+use reorient::runtime::scenario::{Scenario, Sensing};
+use reorient::runtime::step::RunSummary;
 use reorient::scan::sim::SimConfig;
 
 fn quantile(v: &mut [f64], q: f64) -> f64 {
@@ -22,9 +24,9 @@ fn main() {
     let only_tangent = std::env::var("TANGENT_ONLY").is_ok();
     let n: u64 = args.next().map_or(20, |s| s.parse().expect("TARGETS"));
     let first: u64 = args.next().map_or(1, |s| s.parse().expect("FIRST_SEED"));
-    let mut base = PegSimConfig {
+    let mut base = Scenario {
         sensing: Sensing::Tactile(SimConfig::default()),
-        ..PegSimConfig::default()
+        ..Scenario::default()
     };
     if let Ok(m) = std::env::var("GRASP_MARGIN") {
         base.reorient.grasp_margin = m.parse().expect("GRASP_MARGIN");

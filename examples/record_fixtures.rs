@@ -12,7 +12,8 @@ use reorient::geometry::Pose;
 use reorient::plan::Strategy;
 use reorient::record::metadata::{peg_json, peg_sim_config};
 use reorient::record::{Metadata, Recorder, RecordingSummary};
-use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
+use reorient::runtime::lockstep::PegSim;
+use reorient::runtime::scenario::{Scenario, Sensing};
 use reorient::runtime::table_sim::{TablePath, TableSimConfig, run_table_experiment};
 use reorient::scan::clock::VirtualClock;
 use reorient::scan::sim::{SimConfig, SimScanner};
@@ -79,7 +80,7 @@ fn main() {
     }
 }
 
-fn tactile(mut config: PegSimConfig) -> PegSimConfig {
+fn tactile(mut config: Scenario) -> Scenario {
     config.sensing = Sensing::Tactile(SimConfig::seeded(ARRAY_SEED));
     config
 }
@@ -93,7 +94,7 @@ fn calibration() -> serde_json::Value {
 }
 
 /// Run `config` to its stop with the recorder on its telemetry.
-fn record_peg(path: &Path, force: bool, config: PegSimConfig, note: &str) -> Outcome {
+fn record_peg(path: &Path, force: bool, config: Scenario, note: &str) -> Outcome {
     let metadata = Metadata::new()
         .with_json("config", &peg_sim_config(&config))?
         .with_json("calibration", &calibration())?
@@ -112,7 +113,7 @@ fn record_peg(path: &Path, force: bool, config: PegSimConfig, note: &str) -> Out
 
 /// A push along the peg's axis: 4 mm, a translation (no rotation).
 fn peg_straight(path: &Path, force: bool) -> Outcome {
-    let mut config = tactile(PegSimConfig::default());
+    let mut config = tactile(Scenario::default());
     config.reorient.strategy = Strategy::OneStep;
     config.target = Pose::new(config.start.position.x + 4.0, config.start.position.y, 0.0);
     record_peg(
@@ -125,7 +126,7 @@ fn peg_straight(path: &Path, force: bool) -> Outcome {
 
 /// One arc: a 3° turn about the locus point a 20° push turns about.
 fn peg_arc(path: &Path, force: bool) -> Outcome {
-    let mut config = tactile(PegSimConfig::default());
+    let mut config = tactile(Scenario::default());
     config.reorient.strategy = Strategy::OneStep;
     // The plan starts from the pose the tactile image shows, about 0.7° off the truth; the
     // arc through it to the target needs a centre up to 3 mm off the locus line, which
@@ -147,7 +148,7 @@ fn peg_arc(path: &Path, force: bool) -> Outcome {
 /// 3-step plan for this or any nearby offset tried (1–6 mm along, ±0.3–2 mm across), so
 /// the fixture records what it does: the first frame and pose, then the `no_plan` stop.
 fn peg_3step(path: &Path, force: bool) -> Outcome {
-    let mut config = tactile(PegSimConfig::default());
+    let mut config = tactile(Scenario::default());
     config.reorient.strategy = Strategy::Peg3;
     config.target = Pose::new(
         config.start.position.x + 3.0,
@@ -214,8 +215,8 @@ fn publish_and_record(
 fn creep_hold(path: &Path, force: bool) -> Outcome {
     let rate_hz = 2;
     let duration_s = 120.0;
-    let peg = PegSimConfig::default().peg;
-    let pose = PegSimConfig::default().start;
+    let peg = Scenario::default().peg;
+    let pose = Scenario::default().start;
     let regions = peg.sensor_regions(&pose).map_err(|e| e.to_string())?;
     let clock = VirtualClock::new();
     let sim = SimConfig::seeded(ARRAY_SEED);

@@ -9,8 +9,7 @@ use std::time::Instant;
 use reorient::tactile::{ContactImage, PoseConfig, estimate_pose};
 use serde_json::json;
 
-#[path = "../tests/common/synthetic_frames.rs"]
-mod synthetic_frames;
+use reorient::testkit::synthetic_frames;
 
 use synthetic_frames::{PEGS, pbm_text, random_poses, render_frame, true_contact};
 

@@ -64,5 +64,7 @@ pub mod runtime;
 pub mod scan;
 pub mod tactile;
 pub mod telemetry;
+#[cfg(feature = "testkit")]
+pub mod testkit;
 pub mod tui;
 pub mod world;

@@ -6,8 +6,9 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, anyhow};
 use clap::Args;
 use reorient::runtime::live::{AfterStop, Pace, spawn};
-use reorient::runtime::peg_sim::seeded_target;
-use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
+use reorient::runtime::lockstep::PegSim;
+use reorient::runtime::scenario::seeded_target;
+use reorient::runtime::scenario::{Scenario, Sensing};
 use reorient::scan::sim::SimConfig;
 use reorient::tactile::calibration::Calibration;
 use reorient::tui::{App, keys, run_live};
@@ -71,9 +72,9 @@ fn key_help() -> String {
 
 /// Open the dashboard until the user quits.
 pub fn run(args: DashboardArgs) -> Result<()> {
-    let mut config = PegSimConfig {
+    let mut config = Scenario {
         sensing: Sensing::Tactile(SimConfig::seeded(args.seed)),
-        ..PegSimConfig::default()
+        ..Scenario::default()
     };
     if let Some(strategy) = args.strategy {
         config.reorient.strategy = strategy.into();
@@ -90,7 +91,7 @@ pub fn run(args: DashboardArgs) -> Result<()> {
 /// quits. The record key writes new files in `record_dir`; `calibration` (and its path for
 /// the calibration view's `w`) is the one in force.
 pub fn open(
-    mut config: PegSimConfig,
+    mut config: Scenario,
     speed: f64,
     calibration_path: String,
     record_dir: PathBuf,

@@ -8,10 +8,12 @@ use anyhow::{Context, anyhow, bail};
 use clap::{Args, ValueEnum};
 use reorient::plan::sequencer::GainDesign;
 use reorient::runtime::live::{AfterStop, Pace, spawn};
-use reorient::runtime::peg_sim::seeded_target;
-use reorient::runtime::peg_sim::{PegSim, PegSimConfig, RunSummary, Sensing};
+use reorient::runtime::lockstep::PegSim;
 use reorient::runtime::pipeline::{BoardBackend, Pipeline, PipelineConfig, SensorBackend};
+use reorient::runtime::scenario::seeded_target;
+use reorient::runtime::scenario::{Scenario, Sensing};
 use reorient::runtime::settings::RunSettings;
+use reorient::runtime::step::RunSummary;
 use reorient::runtime::table_sim::{TablePath, TableSimConfig, run_table_experiment};
 use reorient::scan::sim::SimConfig;
 use reorient::tactile::calibration::{Calibration, load_calibration};
@@ -226,12 +228,12 @@ fn backends(args: &RunArgs, seed: u64) -> anyhow::Result<(Backends, Sensing)> {
 }
 
 /// The peg scenario's settings: defaults, the file, the flags; the calibration in force.
-fn peg_config(args: &RunArgs) -> anyhow::Result<(PegSimConfig, Backends, Option<Calibration>)> {
+fn peg_config(args: &RunArgs) -> anyhow::Result<(Scenario, Backends, Option<Calibration>)> {
     let settings = match &args.config {
         Some(path) => RunSettings::load(path)?,
         None => RunSettings::default(),
     };
-    let mut config = settings.apply(PegSimConfig::default())?;
+    let mut config = settings.apply(Scenario::default())?;
     let seed = args.seed.or(settings.seed).unwrap_or(0);
     let (backends, sensing) = backends(args, seed)?;
     config.sensing = sensing;
@@ -352,7 +354,7 @@ fn report(summary: &RunSummary, json: bool) -> anyhow::Result<()> {
 #[derive(Debug, Serialize)]
 struct TableSummary {
     reached: bool,
-    final_error: reorient::runtime::peg_sim::FinalError,
+    final_error: reorient::runtime::step::FinalError,
     duration_s: f64,
     max_abs_theta_deg: f64,
     saturated_fraction: f64,
@@ -403,7 +405,7 @@ fn run_table(args: &RunArgs) -> anyhow::Result<bool> {
         run.stopped.is_none() && last.d.abs() <= 1.0 && last.phi.abs() <= 1f64.to_radians();
     let summary = TableSummary {
         reached,
-        final_error: reorient::runtime::peg_sim::FinalError {
+        final_error: reorient::runtime::step::FinalError {
             x_mm: 0.0,
             y_mm: last.d,
             angle_deg: last.phi.to_degrees(),

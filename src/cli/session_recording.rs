@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use reorient::record::metadata::{Metadata, peg_sim_config};
 use reorient::record::recorder::{Recorder, RecorderHandle};
-use reorient::runtime::peg_sim::PegSimConfig;
+use reorient::runtime::scenario::Scenario;
 use reorient::tactile::calibration::Calibration;
 use reorient::tactile::calibration::file::rfc3339_utc;
 use reorient::telemetry::{Telemetry, TelemetrySubscriber};
@@ -18,7 +18,7 @@ pub const RECORDER_CAPACITY: usize = 4096;
 
 /// The metadata of a peg run: its config, and the calibration in force.
 pub fn run_metadata(
-    config: &PegSimConfig,
+    config: &Scenario,
     calibration: Option<&Calibration>,
 ) -> anyhow::Result<Metadata> {
     let mut metadata = Metadata::new()

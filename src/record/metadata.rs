@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 use serde_json::{Value, json};
 
-use crate::runtime::peg_sim::{PegSimConfig, Sensing};
+use crate::runtime::scenario::{Scenario, Sensing};
 use crate::telemetry::records::pose_array;
 use crate::world::peg::{InGraspPeg, PegContact};
 
@@ -95,7 +95,7 @@ impl Metadata {
 /// The `config` metadata of a simulated peg run: the world, the start and target, the
 /// sequencer's settings and how the loop sees the peg. The peg's fields are what
 /// [`crate::record::reprocess::peg_from_session`] reads back.
-pub fn peg_sim_config(config: &PegSimConfig) -> Value {
+pub fn peg_sim_config(config: &Scenario) -> Value {
     let (sensing, array_seed) = match &config.sensing {
         Sensing::Ideal => ("ideal", None),
         Sensing::Tactile(sim) => ("tactile", Some(sim.array.seed)),

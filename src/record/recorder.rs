@@ -4,8 +4,8 @@
 //!
 //! ```no_run
 //! # use reorient::record::{Metadata, Recorder};
-//! # use reorient::runtime::peg_sim::{PegSim, PegSimConfig};
-//! let mut sim = PegSim::new(PegSimConfig::default()).unwrap();
+//! # use reorient::runtime::lockstep::{PegSim, Scenario};
+//! let mut sim = PegSim::new(Scenario::default()).unwrap();
 //! let recorder = Recorder::create("run.mcap", false, &Metadata::new()).unwrap();
 //! let handle = recorder.spawn(sim.telemetry.subscribe(4096)).unwrap();
 //! sim.run();

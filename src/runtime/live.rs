@@ -12,7 +12,9 @@ use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TryRecvError, unbounded};
 
-use crate::runtime::peg_sim::{PegSim, RunSummary};
+use crate::runtime::lockstep::PegSim;
+
+use crate::runtime::step::RunSummary;
 use crate::telemetry::StopReason;
 use crate::telemetry::records::LoopCommand;
 

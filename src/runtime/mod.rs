@@ -11,9 +11,11 @@
 
 pub mod arm_rig;
 pub mod live;
-pub mod peg_sim;
+pub mod lockstep;
 pub mod pipeline;
+pub mod scenario;
 pub mod settings;
+pub mod step;
 pub mod supervisor;
 pub mod table_sim;
 

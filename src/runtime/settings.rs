@@ -1,5 +1,5 @@
 //! The settings file of `reorient run --config FILE`: TOML, every key optional, laid over
-//! the defaults of [`PegSimConfig`]; command-line flags are laid over the file. Units at
+//! the defaults of [`Scenario`]; command-line flags are laid over the file. Units at
 //! the file are the command line's: millimetres, degrees, seconds.
 //!
 //! ```toml
@@ -33,7 +33,7 @@ use crate::control::Gains;
 use crate::geometry::Pose;
 use crate::plan::Strategy;
 use crate::plan::sequencer::GainDesign;
-use crate::runtime::peg_sim::PegSimConfig;
+use crate::runtime::scenario::Scenario;
 use crate::runtime::supervisor::SupervisorConfig;
 
 /// Why a settings file or value cannot be used.
@@ -128,7 +128,7 @@ impl RunSettings {
     }
 
     /// `base` with these settings laid over it, each value checked.
-    pub fn apply(&self, mut base: PegSimConfig) -> Result<PegSimConfig, SettingsError> {
+    pub fn apply(&self, mut base: Scenario) -> Result<Scenario, SettingsError> {
         let peg = &mut base.peg;
         set_positive(&mut peg.width_mm, self.peg.width_mm, "peg.width_mm")?;
         set_positive(&mut peg.length_mm, self.peg.length_mm, "peg.length_mm")?;
@@ -269,7 +269,7 @@ mod tests {
             .collect::<Vec<_>>()
             .join("\n");
         let settings = RunSettings::parse(&example).unwrap();
-        let config = settings.apply(PegSimConfig::default()).unwrap();
+        let config = settings.apply(Scenario::default()).unwrap();
         assert_eq!(settings.seed, Some(7));
         assert_eq!(config.target, Pose::new(30.0, 27.0, 10f64.to_radians()));
         assert_eq!(config.supervisor.time_limit_s, 120.0);
@@ -288,7 +288,7 @@ mod tests {
             ("[peg]\nwidth_mm = 0", "width_mm"),
         ] {
             let settings = RunSettings::parse(text).unwrap();
-            let err = settings.apply(PegSimConfig::default()).unwrap_err();
+            let err = settings.apply(Scenario::default()).unwrap_err();
             assert!(err.to_string().contains(key), "{text}: {err}");
         }
         for text in ["[reorient]\nspeed = 5", "sed = 3", "[target]\nx_mm = 1"] {

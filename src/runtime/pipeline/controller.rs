@@ -24,9 +24,7 @@ use crate::estimate::{HeadingTracker, peg_pose_from_tactile};
 use crate::geometry::Pose;
 use crate::plan::sequencer::{Decision, Reorienter};
 use crate::runtime::arm_rig::ArmRig;
-use crate::runtime::peg_sim::{
-    CommandEffect, PlanPublisher, PushCounts, RunSummary, obey_operator,
-};
+use crate::runtime::step::{CommandEffect, PlanPublisher, PushCounts, RunSummary, obey_operator};
 use crate::runtime::supervisor::{Observations, Supervisor};
 use crate::telemetry::StopReason;
 use crate::telemetry::bus::{TelemetryBus, TelemetrySubscriber};

@@ -39,10 +39,11 @@ use crossbeam_channel::{Receiver, Sender, unbounded};
 use self::controller::{ControllerInputs, ControllerParts, run_controller};
 use self::stages::{ScannerHealth, ScannerLinks, run_pose, run_scanner};
 use self::world::PhysicsOptions;
-use super::peg_sim::{PegSimConfig, RunSummary};
 use crate::arm::cartesian::CartesianConfig;
 use crate::geometry::Pose;
 use crate::plan::sequencer::{ReorientConfig, Reorienter};
+use crate::runtime::scenario::Scenario;
+use crate::runtime::step::RunSummary;
 use crate::runtime::supervisor::{Supervisor, SupervisorConfig};
 use crate::scan::sim::SimConfig;
 use crate::tactile::PoseConfig;
@@ -108,7 +109,7 @@ pub struct PipelineConfig {
     pub board: BoardBackend,
     /// The simulated world's thread (ignored with real devices).
     pub physics: PhysicsOptions,
-    /// The scanner's comparator threshold (`PegSimConfig::threshold`).
+    /// The scanner's comparator threshold (`Scenario::threshold`).
     pub threshold: u8,
 }
 
@@ -116,7 +117,7 @@ impl PipelineConfig {
     /// The run of a lockstep `sim` configuration, over `sensor` and `board` (its
     /// `sensing` and `physics_substeps` do not apply: the sensor is the backend, and the
     /// physics steps at the wall clock).
-    pub fn of_sim(sim: &PegSimConfig, sensor: SensorBackend, board: BoardBackend) -> Self {
+    pub fn of_sim(sim: &Scenario, sensor: SensorBackend, board: BoardBackend) -> Self {
         Self {
             peg: sim.peg,
             start: sim.start,

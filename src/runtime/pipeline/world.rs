@@ -21,7 +21,7 @@ use crate::arm::board::{
 use crate::geometry::Pose;
 use crate::geometry::Vec2;
 use crate::runtime::arm_rig::ArmFrame;
-use crate::runtime::peg_sim::PegSimConfig;
+use crate::runtime::scenario::Scenario;
 use crate::world::SlidingWorld;
 use crate::world::net_push::NetPush;
 use crate::world::peg::InGraspPeg;
@@ -221,7 +221,7 @@ pub struct PhysicsOptions {
     /// The grip lets the peg go at this many seconds (a lost-contact fault).
     pub release_at_s: Option<f64>,
     /// How far (mm) the pusher may back off before the notch lets the end go
-    /// ([`NetPush`]; `PegSimConfig::contact_slack_mm`).
+    /// ([`NetPush`]; `Scenario::contact_slack_mm`).
     pub contact_slack_mm: f64,
 }
 
@@ -230,7 +230,7 @@ impl Default for PhysicsOptions {
         Self {
             period: Duration::from_millis(1),
             release_at_s: None,
-            contact_slack_mm: PegSimConfig::default().contact_slack_mm,
+            contact_slack_mm: Scenario::default().contact_slack_mm,
         }
     }
 }

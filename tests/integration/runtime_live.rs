@@ -1,0 +1,169 @@
+//! The simulation on its own thread: the same result as in lockstep, paced runs obey the
+//! operator, a stopped loop takes a new target, and bad commands are refused with reasons.
+
+use std::time::{Duration, Instant};
+
+use reorient::control::Gains;
+use reorient::geometry::Pose;
+use reorient::plan::Strategy;
+use reorient::runtime::live::{AfterStop, Pace, spawn};
+use reorient::runtime::lockstep::PegSim;
+use reorient::runtime::scenario::Scenario;
+use reorient::telemetry::{LoopCommand, StopReason, Telemetry};
+
+/// A push along the peg's axis: one translation, reached in about a second.
+fn axial(advance_mm: f64) -> Scenario {
+    let mut config = Scenario::default();
+    config.reorient.strategy = Strategy::OneStep;
+    config.target = Pose::new(
+        config.start.position.x + advance_mm,
+        config.start.position.y,
+        0.0,
+    );
+    config
+}
+
+#[test]
+fn a_threaded_run_equals_the_lockstep_run() {
+    let lockstep = PegSim::new(axial(4.0)).unwrap().run();
+    let live = spawn(
+        PegSim::new(axial(4.0)).unwrap(),
+        Pace::AsFastAsPossible,
+        AfterStop::End,
+    )
+    .unwrap()
+    .wait()
+    .unwrap();
+    assert!(lockstep.reached, "{lockstep:?}");
+    assert_eq!(live, lockstep);
+}
+
+#[test]
+fn a_paced_run_keeps_to_the_wall_clock_and_obeys_pause() {
+    let mut sim = PegSim::new(axial(4.0)).unwrap();
+    let telemetry = sim.telemetry.subscribe(1 << 16);
+    let speed = 4.0;
+    let t0 = Instant::now();
+    let handle = spawn(sim, Pace::RealTime { speed }, AfterStop::End).unwrap();
+    std::thread::sleep(Duration::from_millis(100));
+    assert!(handle.send(LoopCommand::Pause));
+    std::thread::sleep(Duration::from_millis(200));
+    let paused_at = latest_truth(&telemetry.receiver);
+    std::thread::sleep(Duration::from_millis(200));
+    let still = latest_truth(&telemetry.receiver);
+    assert!(handle.send(LoopCommand::Resume));
+    let summary = handle.wait().unwrap();
+    let wall = t0.elapsed().as_secs_f64();
+    assert!(summary.reached, "{summary:?}");
+    // While paused the peg stayed where it was (sim time went on).
+    let (a, b) = (paused_at.unwrap(), still.unwrap());
+    assert!(b.0 > a.0, "time runs on while paused");
+    assert!((b.1[0] - a.1[0]).abs() < 1e-6 && (b.1[1] - a.1[1]).abs() < 1e-6);
+    // The paced run took at least its simulated time over the speed.
+    assert!(
+        wall >= summary.duration_s / speed,
+        "{wall} s of wall time for {} s at ×{speed}",
+        summary.duration_s
+    );
+}
+
+/// The latest true pose (time, pose) in the stream so far.
+fn latest_truth(rx: &crossbeam_channel::Receiver<Telemetry>) -> Option<(f64, [f64; 3])> {
+    rx.try_iter()
+        .filter_map(|r| match r {
+            Telemetry::Truth(t) => Some((t.t, t.pose)),
+            _ => None,
+        })
+        .last()
+}
+
+#[test]
+fn a_stopped_loop_takes_a_new_target_and_refuses_bad_commands() {
+    let sim = PegSim::new(axial(3.0)).unwrap();
+    let start = sim.pose();
+    let mut sim = sim;
+    let telemetry = sim.telemetry.subscribe(1 << 16);
+    let handle = spawn(sim, Pace::AsFastAsPossible, AfterStop::AwaitCommands).unwrap();
+    let first = wait_for_stop(&telemetry.receiver);
+    assert!(
+        matches!(first, StopReason::TargetReached { .. }),
+        "{first:?}"
+    );
+    let nan = Gains {
+        k_phi: -10.0,
+        k_d: f64::NAN,
+        k_i: None,
+    };
+    handle.send(LoopCommand::SetGains(nan));
+    handle.send(LoopCommand::SetTarget(Pose::new(
+        start.position.x + 6.0,
+        start.position.y,
+        0.0,
+    )));
+    let second = wait_for_stop(&telemetry.receiver);
+    assert!(
+        matches!(second, StopReason::TargetReached { .. }),
+        "{second:?}"
+    );
+    handle.send(LoopCommand::Quit);
+    let refusals = handle.refusals();
+    assert!(
+        refusals
+            .iter()
+            .any(|r| r.contains("SetGains") && r.contains("k_d")),
+        "{refusals:?}"
+    );
+    let summary = handle.wait().unwrap();
+    assert!(summary.final_error.x_mm.abs() < 1.0, "{summary:?}");
+}
+
+fn wait_for_stop(rx: &crossbeam_channel::Receiver<Telemetry>) -> StopReason {
+    loop {
+        match rx.recv_timeout(Duration::from_secs(60)) {
+            Ok(Telemetry::Stopped(s)) => return s.reason,
+            Ok(_) => {}
+            Err(e) => panic!("no stop within a minute: {e}"),
+        }
+    }
+}
+
+#[test]
+fn a_speed_that_is_not_positive_is_refused() {
+    for speed in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let sim = PegSim::new(axial(3.0)).unwrap();
+        assert!(spawn(sim, Pace::RealTime { speed }, AfterStop::End).is_err());
+    }
+}
+
+#[test]
+fn creep_compensation_needs_raw_levels_and_a_valid_law() {
+    use reorient::runtime::scenario::Sensing;
+    use reorient::scan::sim::SimConfig;
+    use reorient::tactile::calibration::CreepLaw;
+    use reorient_sensor::protocol::FrameMode;
+    let law = CreepLaw {
+        coefficient: 3.8,
+        time_constant_s: 10.0,
+    };
+    let compensate = |config: Scenario, law| {
+        PegSim::new(config)
+            .unwrap()
+            .command(LoopCommand::SetCreepCompensation(Some(law)))
+    };
+    let ideal = compensate(axial(3.0), law).unwrap_err();
+    assert!(ideal.contains("ideal"), "{ideal}");
+    let tactile = |mode| Scenario {
+        sensing: Sensing::Tactile(SimConfig::seeded(1)),
+        frame_mode: mode,
+        ..axial(3.0)
+    };
+    let bits = compensate(tactile(FrameMode::Bits), law).unwrap_err();
+    assert!(bits.contains("raw levels"), "{bits}");
+    let bad = CreepLaw {
+        time_constant_s: 0.0,
+        ..law
+    };
+    let refused = compensate(tactile(FrameMode::Raw), bad).unwrap_err();
+    assert!(refused.contains("time_constant_s"), "{refused}");
+    assert_eq!(compensate(tactile(FrameMode::Raw), law), Ok(()));
+}
