@@ -454,18 +454,7 @@ fn creep_from_levels(
             recorder.loaded_taxels()
         )
     })?;
-    let section = CreepCalibration {
-        coefficient: fit.law.coefficient,
-        time_constant_s: fit.law.time_constant_s,
-        fitted_from: CreepFitSource::Levels,
-        residual_rms: fit.residual_rms,
-        hold_s: fit.span_s,
-        taxels: fit
-            .per_taxel
-            .iter()
-            .map(|t| (t.taxel, t.coefficient))
-            .collect(),
-    };
+    let section = CreepCalibration::from_fit(&fit);
     let text = format!(
         "creep: c = {:.4}, τ = {:.3} s (RMS residual {:.3} levels; {} taxels, {} samples over {:.0} s)\n",
         fit.law.coefficient,
@@ -522,14 +511,7 @@ fn creep_from_areas(args: &CreepArgs, scanner: &mut dyn Scanner) -> anyhow::Resu
         }
     }
     let fit = fit_creep_from_areas(&sweep, &hold).with_context(context)?;
-    let section = CreepCalibration {
-        coefficient: fit.law.coefficient,
-        time_constant_s: fit.law.time_constant_s,
-        fitted_from: CreepFitSource::Areas,
-        residual_rms: fit.residual_rms,
-        hold_s: hold.last().map_or(0.0, |s| s.loaded_s),
-        taxels: Vec::new(),
-    };
+    let section = CreepCalibration::from_area_fit(&fit, hold.last().map_or(0.0, |s| s.loaded_s));
     let text = format!(
         "creep (comparator only, from the area under levels {:?}): c = {:.4}, τ = {:.3} s (RMS residual {:.2} taxels over {} frames)\n",
         args.levels, fit.law.coefficient, fit.law.time_constant_s, fit.residual_rms, fit.samples

@@ -92,14 +92,6 @@ pub struct PlanArgs {
     pub plot: Option<PathBuf>,
 }
 
-/// The peg's outline at `pose` (peg frame: centre at the origin, axis along x).
-pub fn peg_outline(pose: &Pose, width: f64, length: f64) -> Vec<Vec2> {
-    [(-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), (-0.5, 0.5)]
-        .iter()
-        .map(|&(u, v)| pose.to_world(Vec2::new(u * length, v * width)))
-        .collect()
-}
-
 pub fn run(args: &PlanArgs) -> Result<()> {
     let start = pose(&args.from, "--from")?;
     let target = pose(&args.to, "--to")?;

@@ -7,7 +7,7 @@ use anyhow::{Result, anyhow};
 use plotters::prelude::*;
 use reorient::plan::{Plan, Segment};
 
-use super::plan::peg_outline;
+use reorient::world::peg::InGraspPeg;
 
 fn plot_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("plotting failed: {e}")
@@ -50,10 +50,15 @@ pub fn write_svg(path: &Path, plans: &[Plan], width: f64, length: f64, side: f64
         .draw_series(LineSeries::new(pad, BLACK.stroke_width(2)))
         .map_err(plot_err)?;
     let outline = |pose: &reorient::geometry::Pose, style: ShapeStyle| {
-        let mut pts: Vec<(f64, f64)> = peg_outline(pose, width, length)
-            .iter()
-            .map(|p| (p.x, p.y))
-            .collect();
+        let mut pts: Vec<(f64, f64)> = InGraspPeg {
+            width_mm: width,
+            length_mm: length,
+            ..InGraspPeg::default()
+        }
+        .outline(pose)
+        .iter()
+        .map(|p| (p.x, p.y))
+        .collect();
         pts.push(pts[0]);
         PathElement::new(pts, style)
     };

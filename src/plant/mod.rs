@@ -18,14 +18,14 @@
 mod equations;
 mod linear;
 mod params;
-mod pose;
+mod placement;
 mod rk4;
 mod trajectory;
 
 pub use equations::{HeldInput, PlantState, derivative};
 pub use linear::LinearModel;
 pub use params::{Dynamics, Path, Plant};
-pub use pose::{Outline, Pose, pose_of};
+pub use placement::{ContactHeading, Outline, pose_of};
 pub use rk4::{advance_held, rk4_step};
 pub use trajectory::{Sample, StepConfig, Trajectory, simulate};
 

@@ -2,7 +2,8 @@
 //! held while RK4 advances the plant.
 
 use super::{
-    Dynamics, HeldInput, Outline, Path, Plant, PlantError, PlantState, Pose, advance_held, pose_of,
+    ContactHeading, Dynamics, HeldInput, Outline, Path, Plant, PlantError, PlantState,
+    advance_held, pose_of,
 };
 
 /// The largest number of control steps one run may take (about 1 GB of samples).
@@ -65,7 +66,7 @@ pub struct Sample {
     pub t: f64,
     pub state: PlantState,
     pub input: HeldInput,
-    pub pose: Pose,
+    pub pose: ContactHeading,
 }
 
 /// The samples of one run, first at t = 0.

@@ -27,7 +27,7 @@ use std::collections::VecDeque;
 use crate::record::{self, RecordingError};
 use reorient_sensor::firmware::FirmwareConfig;
 
-use crate::scan::lifecycle::Lifecycle;
+use crate::scan::lifecycle::ScannerLifecycle;
 use crate::scan::rate::RateMeter;
 use crate::scan::{
     Clock, Frame, Hello, LifecycleState, ScanError, ScanEvent, ScanSettings, ScanStats, Scanner,
@@ -143,7 +143,7 @@ pub struct ReplayScanner<C: Clock> {
     recording: Option<Recording>,
     /// The next frame of the recording to hand on.
     next: usize,
-    life: Lifecycle,
+    life: ScannerLifecycle,
     threshold: Option<u8>,
     /// Clock time the recording's first frame maps to, s.
     start_s: f64,
@@ -170,7 +170,7 @@ impl<C: Clock> ReplayScanner<C> {
             clock,
             recording: None,
             next: 0,
-            life: Lifecycle::default(),
+            life: ScannerLifecycle::default(),
             threshold: None,
             start_s: 0.0,
             loop_offset_s: 0.0,

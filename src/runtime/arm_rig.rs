@@ -211,7 +211,7 @@ impl<B: Board> ArmRig<B> {
     }
 
     /// The board's lifecycle state.
-    pub fn lifecycle(&self) -> crate::arm::board::Lifecycle {
+    pub fn lifecycle(&self) -> crate::arm::board::BoardLifecycle {
         self.board.lifecycle()
     }
 

@@ -35,11 +35,11 @@ impl fmt::Display for LifecycleState {
 
 /// The lifecycle state with the checks of each transition.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Lifecycle {
+pub struct ScannerLifecycle {
     state: LifecycleState,
 }
 
-impl Default for Lifecycle {
+impl Default for ScannerLifecycle {
     fn default() -> Self {
         Self {
             state: LifecycleState::Unconfigured,
@@ -47,7 +47,7 @@ impl Default for Lifecycle {
     }
 }
 
-impl Lifecycle {
+impl ScannerLifecycle {
     pub fn state(&self) -> LifecycleState {
         self.state
     }
@@ -197,7 +197,7 @@ mod tests {
 
     #[test]
     fn transitions_are_checked() {
-        let mut life = Lifecycle::default();
+        let mut life = ScannerLifecycle::default();
         assert!(
             life.require("activate", &[LifecycleState::Inactive])
                 .is_err()
@@ -207,7 +207,7 @@ mod tests {
             life.require("activate", &[LifecycleState::Inactive])
                 .is_ok()
         );
-        let err = Lifecycle::default()
+        let err = ScannerLifecycle::default()
             .require("activate", &[LifecycleState::Inactive])
             .unwrap_err();
         assert_eq!(err.to_string(), "cannot activate while unconfigured");

@@ -121,7 +121,7 @@ pub fn check_dimensions(hello: &Hello) -> Result<(), ScanError> {
 /// inactive, and queue the [`ScanEvent::Connected`] that opens the event stream.
 pub(crate) fn accept_hello(
     hello: Hello,
-    life: &mut lifecycle::Lifecycle,
+    life: &mut lifecycle::ScannerLifecycle,
     pending: &mut std::collections::VecDeque<ScanEvent>,
 ) -> Result<Hello, ScanError> {
     check_dimensions(&hello)?;

@@ -17,7 +17,7 @@ use reorient_sensor::firmware::FirmwareConfig;
 use reorient_sensor::protocol::FrameMode;
 
 use super::frame::packed;
-use super::lifecycle::{Lifecycle, frame_period_us};
+use super::lifecycle::{ScannerLifecycle, frame_period_us};
 use super::rate::{RateMeter, StatsTick};
 use super::{
     Clock, Frame, Hello, LifecycleState, ScanError, ScanEvent, ScanSettings, ScanStats, Scanner,
@@ -73,7 +73,7 @@ pub struct SimScanner<C: Clock> {
     model: ArrayModel,
     source: Box<dyn ContactSource>,
     clock: C,
-    life: Lifecycle,
+    life: ScannerLifecycle,
     settings: ScanSettings,
     /// Host time of the device's boot (configure), s.
     boot_s: f64,
@@ -98,7 +98,7 @@ impl<C: Clock> SimScanner<C> {
             model,
             source,
             clock,
-            life: Lifecycle::default(),
+            life: ScannerLifecycle::default(),
             settings: ScanSettings::default(),
             boot_s: 0.0,
             next_frame_us: 0,

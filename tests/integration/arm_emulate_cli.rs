@@ -7,7 +7,7 @@ use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 use reorient::arm::board::serial::{SerialBoard, SerialConfig};
-use reorient::arm::board::{Axis, AxisSet, Board, BoardSetup, Lifecycle, Trajectory};
+use reorient::arm::board::{Axis, AxisSet, Board, BoardLifecycle, BoardSetup, Trajectory};
 
 #[test]
 fn emulated_board_serves_the_serial_backend() {
@@ -54,7 +54,7 @@ fn emulated_board_serves_the_serial_backend() {
         moved > 0.5 * ramp && moved < 1.5 * ramp,
         "moved {moved} counts, ramp {ramp}"
     );
-    assert_eq!(host.lifecycle(), Lifecycle::Active);
+    assert_eq!(host.lifecycle(), BoardLifecycle::Active);
     assert_eq!(host.stats().retries, 0);
 }
 

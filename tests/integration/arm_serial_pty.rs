@@ -14,7 +14,7 @@ use reorient::arm::board::drive::{JointEncoders, drive_tip_velocity};
 use reorient::arm::board::emulator::{BoardEmulator, BoardEmulatorConfig, ServeReport, StopReason};
 use reorient::arm::board::serial::{SerialBoard, SerialConfig};
 use reorient::arm::board::{
-    Axis, AxisSet, Board, BoardError, BoardSetup, Fault, Lifecycle, Status, Trajectory,
+    Axis, AxisSet, Board, BoardError, BoardLifecycle, BoardSetup, Fault, Status, Trajectory,
 };
 use reorient::arm::cartesian::{CartesianConfig, CartesianVelocityController, ToolVelocity};
 use reorient::arm::kinematics::JointPositions;
@@ -76,7 +76,7 @@ fn spawn(faults: &str, config: SerialConfig) -> (Host, Served) {
 fn configure_and_activate(host: &mut Host) {
     host.configure(&BoardSetup::default()).expect("configure");
     host.activate().expect("activate");
-    assert_eq!(host.lifecycle(), Lifecycle::Active);
+    assert_eq!(host.lifecycle(), BoardLifecycle::Active);
 }
 
 /// 1,000 counts/s forward on the prismatic axis (velocity word for 256 µs samples).
@@ -118,7 +118,7 @@ fn commands_are_acknowledged_and_positions_read() {
         "{moved}"
     );
     let telemetry = host.telemetry().expect("telemetry arrived");
-    assert_eq!(telemetry.lifecycle, Lifecycle::Active);
+    assert_eq!(telemetry.lifecycle, BoardLifecycle::Active);
     let stats = host.stats();
     assert_eq!(
         (stats.retries, stats.unanswered, stats.lost, stats.naks),
@@ -219,7 +219,10 @@ fn a_stall_is_detected_and_the_watchdog_stops_the_axes() {
         matches!(err, BoardError::NoAnswer { attempts: 4, .. }),
         "{err}"
     );
-    assert_eq!(host.lifecycle(), Lifecycle::Error(Fault::CommunicationLost));
+    assert_eq!(
+        host.lifecycle(),
+        BoardLifecycle::Error(Fault::CommunicationLost)
+    );
     assert!(matches!(
         run_prismatic_result(&mut host),
         Err(BoardError::Faulted(Fault::CommunicationLost))
@@ -229,7 +232,7 @@ fn a_stall_is_detected_and_the_watchdog_stops_the_axes() {
     let telemetry = host.telemetry().expect("telemetry after the stall");
     assert_eq!(
         telemetry.lifecycle,
-        Lifecycle::Error(Fault::WatchdogExpired)
+        BoardLifecycle::Error(Fault::WatchdogExpired)
     );
     host.listen(Duration::from_millis(100)).unwrap();
     let p0 = host.telemetry().unwrap().positions[Axis::Prismatic.index()];
@@ -237,7 +240,7 @@ fn a_stall_is_detected_and_the_watchdog_stops_the_axes() {
     let p1 = host.telemetry().unwrap().positions[Axis::Prismatic.index()];
     assert!((p1 - p0).abs() <= 2, "axes stopped: {p0} → {p1}");
     host.recover().unwrap();
-    assert_eq!(host.lifecycle(), Lifecycle::Unconfigured);
+    assert_eq!(host.lifecycle(), BoardLifecycle::Unconfigured);
     configure_and_activate(&mut host);
     served.finish();
 }
@@ -256,7 +259,10 @@ fn a_hang_up_is_a_link_error_not_a_panic() {
         matches!(err, BoardError::Link(_) | BoardError::NoAnswer { .. }),
         "{err}"
     );
-    assert_eq!(host.lifecycle(), Lifecycle::Error(Fault::CommunicationLost));
+    assert_eq!(
+        host.lifecycle(),
+        BoardLifecycle::Error(Fault::CommunicationLost)
+    );
     let report = served.finish();
     assert_eq!(report.reason, StopReason::HungUp);
 }
@@ -267,17 +273,17 @@ fn a_reboot_is_detected_and_recovered_from() {
     configure_and_activate(&mut host);
     run_prismatic(&mut host);
     let t0 = Instant::now();
-    while host.lifecycle() == Lifecycle::Active && t0.elapsed() < Duration::from_secs(2) {
+    while host.lifecycle() == BoardLifecycle::Active && t0.elapsed() < Duration::from_secs(2) {
         let _ = host.ping();
         host.listen(Duration::from_millis(10)).unwrap();
     }
-    assert_eq!(host.lifecycle(), Lifecycle::Error(Fault::Rebooted));
+    assert_eq!(host.lifecycle(), BoardLifecycle::Error(Fault::Rebooted));
     assert_eq!(
         run_prismatic_result(&mut host),
         Err(BoardError::Faulted(Fault::Rebooted))
     );
     host.recover().unwrap();
-    assert_eq!(host.lifecycle(), Lifecycle::Unconfigured);
+    assert_eq!(host.lifecycle(), BoardLifecycle::Unconfigured);
     assert!(
         host.read_status(Axis::Prismatic)
             .unwrap()
@@ -300,7 +306,9 @@ fn the_watchdog_stops_the_axes_when_the_host_goes_quiet() {
     let mut tripped_after = None;
     while quiet_from.elapsed() < Duration::from_secs(1) {
         host.listen(Duration::from_millis(2)).unwrap();
-        if host.telemetry().map(|t| t.lifecycle) == Some(Lifecycle::Error(Fault::WatchdogExpired)) {
+        if host.telemetry().map(|t| t.lifecycle)
+            == Some(BoardLifecycle::Error(Fault::WatchdogExpired))
+        {
             tripped_after = Some(quiet_from.elapsed());
             break;
         }
@@ -344,7 +352,10 @@ fn a_board_that_never_answers_is_a_clear_error() {
         err.to_string().contains("did not answer configure"),
         "{err}"
     );
-    assert_eq!(host.lifecycle(), Lifecycle::Error(Fault::CommunicationLost));
+    assert_eq!(
+        host.lifecycle(),
+        BoardLifecycle::Error(Fault::CommunicationLost)
+    );
     let config = CartesianConfig::default();
     let mut controller = CartesianVelocityController::new(config).unwrap();
     let encoders = JointEncoders {

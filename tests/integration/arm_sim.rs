@@ -5,8 +5,8 @@
 use reorient::arm::board::drive::{DriveError, JointEncoders, drive_tip_velocity};
 use reorient::arm::board::sim::{SimBoard, SimBoardConfig};
 use reorient::arm::board::{
-    Axis, AxisSet, Board, BoardError, BoardSetup, Breakpoint, Fault, Lifecycle, Status, StopKind,
-    Trajectory,
+    Axis, AxisSet, Board, BoardError, BoardLifecycle, BoardSetup, Breakpoint, Fault, Status,
+    StopKind, Trajectory,
 };
 use reorient::arm::cartesian::{
     CartesianConfig, CartesianError, CartesianVelocityController, SingularPolicy, ToolVelocity,
@@ -156,7 +156,7 @@ fn tip_velocity_is_tracked_within_two_percent_after_the_transient() {
     );
     assert!(settle < 0.5, "transient {settle} s");
     assert!(worst < 0.02 && rms < 0.01, "worst {worst}, rms {rms}");
-    assert_eq!(rig.board.lifecycle(), Lifecycle::Active);
+    assert_eq!(rig.board.lifecycle(), BoardLifecycle::Active);
 }
 
 #[test]
@@ -165,7 +165,7 @@ fn watchdog_stops_the_axes_when_commands_stop() {
     track(&mut rig, ToolVelocity::from_push(0.0, 5.0), 0.5);
     let last = rig.board.last_command_time();
     let timeout = BoardSetup::default().watchdog_timeout;
-    while rig.board.lifecycle() == Lifecycle::Active {
+    while rig.board.lifecycle() == BoardLifecycle::Active {
         rig.board.sample();
         assert!(
             rig.board.now() - last < timeout + 0.01,
@@ -183,7 +183,7 @@ fn watchdog_stops_the_axes_when_commands_stop() {
     assert!((0.0..=rig.board.sample_period() + 1e-12).contains(&late));
     assert_eq!(
         rig.board.lifecycle(),
-        Lifecycle::Error(Fault::WatchdogExpired)
+        BoardLifecycle::Error(Fault::WatchdogExpired)
     );
     // Abrupt stop: the servo holds, the shafts come to rest.
     // The listing's PI gains (kd = 0) ring for about 0.2 s after an abrupt stop from speed.
@@ -209,7 +209,7 @@ fn watchdog_stops_the_axes_when_commands_stop() {
     rig.board.recover().unwrap();
     rig.board.configure(&BoardSetup::default()).unwrap();
     rig.board.activate().unwrap();
-    assert_eq!(rig.board.lifecycle(), Lifecycle::Active);
+    assert_eq!(rig.board.lifecycle(), BoardLifecycle::Active);
 }
 
 #[test]
@@ -271,7 +271,7 @@ fn bad_input_is_refused_with_the_axes_stopped() {
     // Nobody commanded anything for 0.4 s: the watchdog has tripped too. Back to work.
     assert_eq!(
         rig.board.lifecycle(),
-        Lifecycle::Error(Fault::WatchdogExpired)
+        BoardLifecycle::Error(Fault::WatchdogExpired)
     );
     rig.board.recover().unwrap();
     rig.board.configure(&BoardSetup::default()).unwrap();
@@ -310,7 +310,7 @@ fn bad_input_is_refused_with_the_axes_stopped() {
         .load_trajectory(Axis::Revolute, Trajectory::velocity(0x4000_0000, true))
         .unwrap_err();
     assert!(err.to_string().contains("0x3FFFFFFF"), "{err}");
-    assert_eq!(rig.board.lifecycle(), Lifecycle::Active);
+    assert_eq!(rig.board.lifecycle(), BoardLifecycle::Active);
 }
 
 #[test]
@@ -349,7 +349,7 @@ fn lifecycle_refuses_out_of_order_commands() {
             .has(Status::MOTOR_OFF)
     );
     board.deactivate().unwrap();
-    assert_eq!(board.lifecycle(), Lifecycle::Inactive);
+    assert_eq!(board.lifecycle(), BoardLifecycle::Inactive);
     assert!(
         board
             .read_status(Axis::Prismatic)

@@ -13,6 +13,7 @@ mod cli_plan;
 mod cli_poles;
 mod cli_pose;
 mod cli_simulate;
+mod cli_snapshots;
 mod common;
 mod dashboard_pty;
 mod dashboard_views;

@@ -30,7 +30,7 @@ use reorient_sensor::emulator::faults::{FaultEvent, FaultInjector, FaultSpec};
 use reorient_sensor::protocol::MAX_WIRE_LEN;
 use reorient_sensor::protocol::raw::{RawPacket, RawStreamDecoder, encode_raw_packet};
 
-use super::lifecycle::Lifecycle;
+use super::lifecycle::BoardLifecycle;
 use super::protocol::{NakCode, Reply, Request};
 use super::sim::{SimBoard, SimBoardConfig};
 use super::types::Axis;
@@ -337,7 +337,7 @@ fn execute(board: &mut SimBoard, seq: u16, request: Request) -> Reply {
         Request::Configure(setup) => board.configure(&setup).map(|_| None),
         Request::Activate => board.activate().map(|_| None),
         Request::Deactivate => board.deactivate().map(|_| None),
-        Request::Recover if board.lifecycle() == Lifecycle::Unconfigured => Ok(None),
+        Request::Recover if board.lifecycle() == BoardLifecycle::Unconfigured => Ok(None),
         Request::Recover => board.recover().map(|_| None),
         Request::LoadFilter { axis, filter } => board.load_filter(axis, filter).map(|_| None),
         Request::UpdateFilter(axes) => board.update_filter(axes).map(|_| None),

@@ -20,7 +20,7 @@ pub enum Fault {
 /// Where a board is in its lifecycle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", tag = "state", content = "fault")]
-pub enum Lifecycle {
+pub enum BoardLifecycle {
     /// After power-up or `recover`: nothing loaded, motors off.
     Unconfigured,
     /// Filters loaded, motors off; positions can be read.
@@ -44,18 +44,18 @@ pub enum Requirement {
     InError,
 }
 
-impl Lifecycle {
+impl BoardLifecycle {
     /// Whether this state meets `need`.
     pub fn meets(self, need: Requirement) -> bool {
         matches!(
             (self, need),
-            (Lifecycle::Unconfigured, Requirement::Unconfigured)
+            (BoardLifecycle::Unconfigured, Requirement::Unconfigured)
                 | (
-                    Lifecycle::Inactive | Lifecycle::Active,
+                    BoardLifecycle::Inactive | BoardLifecycle::Active,
                     Requirement::Configured
                 )
-                | (Lifecycle::Active, Requirement::Active)
-                | (Lifecycle::Error(_), Requirement::InError)
+                | (BoardLifecycle::Active, Requirement::Active)
+                | (BoardLifecycle::Error(_), Requirement::InError)
         )
     }
 }

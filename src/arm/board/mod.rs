@@ -1,7 +1,7 @@
 //! The motion-control board behind one [`Board`] trait (thesis appendix 3: the 5638 board
 //! with one National Semiconductor LM628 per axis).
 //!
-//! The trait has a lifecycle after ros2_control ([`Lifecycle`]: configure, activate,
+//! The trait has a lifecycle after ros2_control ([`BoardLifecycle`]: configure, activate,
 //! deactivate, error with `recover` as the way back) and per-axis commands named after the
 //! LM628's: LFIL/UDF ([`Board::load_filter`], [`Board::update_filter`]), LTRJ
 //! ([`Board::load_trajectory`]), STT ([`Board::start`]), RDRP
@@ -11,7 +11,7 @@
 //!
 //! Every command feeds the board's watchdog ([`watchdog`]): when commands stop arriving
 //! for the configured timeout the board stops its axes abruptly (they hold position) and
-//! enters [`Lifecycle::Error`] with [`Fault::WatchdogExpired`].
+//! enters [`BoardLifecycle::Error`] with [`Fault::WatchdogExpired`].
 //!
 //! - [`types`]: axes, filters, trajectories, stops, breakpoints, the status byte.
 //! - [`lm628`]: one LM628 axis, sample by sample.
@@ -35,7 +35,7 @@ pub mod sim;
 pub mod types;
 pub mod watchdog;
 
-pub use lifecycle::{Fault, Lifecycle};
+pub use lifecycle::{BoardLifecycle, Fault};
 pub use types::{
     Axis, AxisSet, Breakpoint, PidFilter, Status, StopKind, Trajectory, TrajectoryMode,
 };
@@ -49,7 +49,7 @@ pub enum BoardError {
     #[error("{operation} is not allowed while the board is {state:?}")]
     WrongState {
         operation: &'static str,
-        state: Lifecycle,
+        state: BoardLifecycle,
     },
     /// The board is in the error state.
     #[error("the board is in the error state ({0:?}); call recover, then configure")]
@@ -138,7 +138,7 @@ impl BoardSetup {
 /// A motion-control board with LM628-style axes.
 pub trait Board {
     /// Where the board is in its lifecycle.
-    fn lifecycle(&self) -> Lifecycle;
+    fn lifecycle(&self) -> BoardLifecycle;
 
     /// Unconfigured → Inactive: RESET every axis, load and update the filters, load the
     /// accelerations and the position-error limit, set the watchdog timeout.
@@ -191,7 +191,7 @@ pub trait Board {
 /// A boxed board is a board, so that the runtime can hold any backend as
 /// `Box<dyn Board + Send>` behind the same code as a concrete one.
 impl<B: Board + ?Sized> Board for Box<B> {
-    fn lifecycle(&self) -> Lifecycle {
+    fn lifecycle(&self) -> BoardLifecycle {
         (**self).lifecycle()
     }
     fn configure(&mut self, setup: &BoardSetup) -> Result<(), BoardError> {

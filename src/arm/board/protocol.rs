@@ -11,7 +11,7 @@
 use reorient_sensor::protocol::raw::RawPacket;
 
 use super::BoardSetup;
-use super::lifecycle::{Fault, Lifecycle};
+use super::lifecycle::{BoardLifecycle, Fault};
 use super::types::{Axis, AxisSet, Breakpoint, PidFilter, StopKind, Trajectory, TrajectoryMode};
 
 /// Errors of parsing a board message.
@@ -112,30 +112,33 @@ pub enum Reply {
         sample_period_ns: u32,
     },
     /// The request `echo_seq` was carried out.
-    Ack { echo_seq: u16, lifecycle: Lifecycle },
+    Ack {
+        echo_seq: u16,
+        lifecycle: BoardLifecycle,
+    },
     /// Answer to ReadPosition.
     Position {
         echo_seq: u16,
-        lifecycle: Lifecycle,
+        lifecycle: BoardLifecycle,
         axis: Axis,
         position: i32,
     },
     /// Answer to ReadStatus.
     AxisStatus {
         echo_seq: u16,
-        lifecycle: Lifecycle,
+        lifecycle: BoardLifecycle,
         axis: Axis,
         status: u8,
     },
     /// The request `echo_seq` was refused.
     Nak {
         echo_seq: u16,
-        lifecycle: Lifecycle,
+        lifecycle: BoardLifecycle,
         code: NakCode,
     },
     /// Periodic: lifecycle, both axes' positions and status bytes, the last host seq seen.
     Telemetry {
-        lifecycle: Lifecycle,
+        lifecycle: BoardLifecycle,
         last_host_seq: u16,
         positions: [i32; 2],
         statuses: [u8; 2],
@@ -155,14 +158,14 @@ impl Reply {
     }
 
     /// The board's lifecycle as this reply reports it.
-    pub fn lifecycle(&self) -> Option<Lifecycle> {
+    pub fn lifecycle(&self) -> Option<BoardLifecycle> {
         match self {
             Reply::Ack { lifecycle, .. }
             | Reply::Position { lifecycle, .. }
             | Reply::AxisStatus { lifecycle, .. }
             | Reply::Nak { lifecycle, .. }
             | Reply::Telemetry { lifecycle, .. } => Some(*lifecycle),
-            Reply::Hello { .. } => Some(Lifecycle::Unconfigured),
+            Reply::Hello { .. } => Some(BoardLifecycle::Unconfigured),
         }
     }
 }
@@ -252,7 +255,7 @@ impl<'a> In<'a> {
         }
         Ok(AxisSet(v))
     }
-    fn lifecycle(&mut self) -> Result<Lifecycle, BoardProtocolError> {
+    fn lifecycle(&mut self) -> Result<BoardLifecycle, BoardProtocolError> {
         let (state, fault) = (self.u8()?, self.u8()?);
         lifecycle_from_bytes(state, fault)
     }
@@ -278,12 +281,12 @@ fn write_filter(out: &mut Out, f: &PidFilter) {
         .u8(f.derivative_interval);
 }
 
-fn lifecycle_bytes(l: Lifecycle) -> [u8; 2] {
+fn lifecycle_bytes(l: BoardLifecycle) -> [u8; 2] {
     match l {
-        Lifecycle::Unconfigured => [0, 0],
-        Lifecycle::Inactive => [1, 0],
-        Lifecycle::Active => [2, 0],
-        Lifecycle::Error(f) => [
+        BoardLifecycle::Unconfigured => [0, 0],
+        BoardLifecycle::Inactive => [1, 0],
+        BoardLifecycle::Active => [2, 0],
+        BoardLifecycle::Error(f) => [
             3,
             match f {
                 Fault::WatchdogExpired => 1,
@@ -295,7 +298,7 @@ fn lifecycle_bytes(l: Lifecycle) -> [u8; 2] {
     }
 }
 
-fn lifecycle_from_bytes(state: u8, fault: u8) -> Result<Lifecycle, BoardProtocolError> {
+fn lifecycle_from_bytes(state: u8, fault: u8) -> Result<BoardLifecycle, BoardProtocolError> {
     let fault = match fault {
         0 => None,
         1 => Some(Fault::WatchdogExpired),
@@ -310,10 +313,10 @@ fn lifecycle_from_bytes(state: u8, fault: u8) -> Result<Lifecycle, BoardProtocol
         }
     };
     match (state, fault) {
-        (0, None) => Ok(Lifecycle::Unconfigured),
-        (1, None) => Ok(Lifecycle::Inactive),
-        (2, None) => Ok(Lifecycle::Active),
-        (3, Some(f)) => Ok(Lifecycle::Error(f)),
+        (0, None) => Ok(BoardLifecycle::Unconfigured),
+        (1, None) => Ok(BoardLifecycle::Inactive),
+        (2, None) => Ok(BoardLifecycle::Active),
+        (3, Some(f)) => Ok(BoardLifecycle::Error(f)),
         _ => Err(BoardProtocolError::FieldRange {
             field: "state",
             value: state.into(),
@@ -530,7 +533,7 @@ impl Reply {
     /// Type code and payload.
     pub fn encode(&self) -> (u8, Vec<u8>) {
         let mut out = Out::default();
-        let life = |out: &mut Out, l: Lifecycle| {
+        let life = |out: &mut Out, l: BoardLifecycle| {
             let [s, f] = lifecycle_bytes(l);
             out.u8(s).u8(f);
         };
@@ -745,27 +748,27 @@ mod tests {
             },
             Reply::Ack {
                 echo_seq: 65535,
-                lifecycle: Lifecycle::Active,
+                lifecycle: BoardLifecycle::Active,
             },
             Reply::Position {
                 echo_seq: 1,
-                lifecycle: Lifecycle::Inactive,
+                lifecycle: BoardLifecycle::Inactive,
                 axis: Axis::Prismatic,
                 position: -123_456,
             },
             Reply::AxisStatus {
                 echo_seq: 2,
-                lifecycle: Lifecycle::Error(Fault::WatchdogExpired),
+                lifecycle: BoardLifecycle::Error(Fault::WatchdogExpired),
                 axis: Axis::Revolute,
                 status: 0x84,
             },
             Reply::Nak {
                 echo_seq: 3,
-                lifecycle: Lifecycle::Unconfigured,
+                lifecycle: BoardLifecycle::Unconfigured,
                 code: NakCode::WrongState,
             },
             Reply::Telemetry {
-                lifecycle: Lifecycle::Error(Fault::ExcessivePositionError),
+                lifecycle: BoardLifecycle::Error(Fault::ExcessivePositionError),
                 last_host_seq: 9,
                 positions: [5, -6],
                 statuses: [0x84, 0x04],
@@ -842,7 +845,7 @@ mod doc_examples {
         );
         let (kind, payload) = Reply::Ack {
             echo_seq: 7,
-            lifecycle: Lifecycle::Active,
+            lifecycle: BoardLifecycle::Active,
         }
         .encode();
         assert_eq!(

@@ -5,7 +5,7 @@
 //!   byte (same `seq`, so the board answers a duplicate from its cache instead of
 //!   executing it twice), up to `retries` more times; then the command fails with
 //!   [`BoardError::NoAnswer`] and the board is taken to be in
-//!   [`Lifecycle::Error`]`(`[`Fault::CommunicationLost`]`)`. A damaged reply (bad COBS, CRC
+//!   [`BoardLifecycle::Error`]`(`[`Fault::CommunicationLost`]`)`. A damaged reply (bad COBS, CRC
 //!   or length) is dropped by the framing and so becomes a retry.
 //! - **Safe stop.** A host that cannot reach the board cannot stop it; the board's own
 //!   watchdog stops the axes when commands stop arriving. When a command fails for any
@@ -23,7 +23,7 @@ use std::time::{Duration, Instant};
 use reorient_sensor::protocol::MAX_WIRE_LEN;
 use reorient_sensor::protocol::raw::{RawPacket, RawStats, RawStreamDecoder, encode_raw_packet};
 
-use super::lifecycle::{Fault, Lifecycle};
+use super::lifecycle::{BoardLifecycle, Fault};
 use super::protocol::{NakCode, Reply, Request};
 use super::types::{Axis, AxisSet, Breakpoint, PidFilter, Status, StopKind, Trajectory};
 use super::{Board, BoardError, BoardSetup};
@@ -48,9 +48,9 @@ impl Default for SerialConfig {
 
 /// The latest Telemetry and when it arrived.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Telemetry {
+pub struct BoardTelemetry {
     pub received_at: Instant,
-    pub lifecycle: Lifecycle,
+    pub lifecycle: BoardLifecycle,
     pub last_host_seq: u16,
     pub positions: [i32; 2],
     pub statuses: [Status; 2],
@@ -85,9 +85,9 @@ pub struct SerialBoard<P> {
     config: SerialConfig,
     decoder: RawStreamDecoder,
     next_seq: u16,
-    lifecycle: Lifecycle,
+    lifecycle: BoardLifecycle,
     last_board_seq: Option<u16>,
-    telemetry: Option<Telemetry>,
+    telemetry: Option<BoardTelemetry>,
     stats: SerialStats,
     started: Instant,
 }
@@ -100,7 +100,7 @@ impl<P: Read + Write> SerialBoard<P> {
             config,
             decoder: RawStreamDecoder::new(),
             next_seq: 0,
-            lifecycle: Lifecycle::Unconfigured,
+            lifecycle: BoardLifecycle::Unconfigured,
             last_board_seq: None,
             telemetry: None,
             stats: SerialStats::default(),
@@ -109,7 +109,7 @@ impl<P: Read + Write> SerialBoard<P> {
     }
 
     /// The latest telemetry.
-    pub fn telemetry(&self) -> Option<Telemetry> {
+    pub fn telemetry(&self) -> Option<BoardTelemetry> {
         self.telemetry
     }
 
@@ -168,7 +168,7 @@ impl<P: Read + Write> SerialBoard<P> {
             }
         }
         self.stats.unanswered += 1;
-        self.lifecycle = Lifecycle::Error(Fault::CommunicationLost);
+        self.lifecycle = BoardLifecycle::Error(Fault::CommunicationLost);
         Err(BoardError::NoAnswer {
             operation,
             timeout_ms: self.config.reply_timeout.as_millis() as u64,
@@ -182,7 +182,7 @@ impl<P: Read + Write> SerialBoard<P> {
     }
 
     fn hung_up(&mut self, e: &std::io::Error) -> BoardError {
-        self.lifecycle = Lifecycle::Error(Fault::CommunicationLost);
+        self.lifecycle = BoardLifecycle::Error(Fault::CommunicationLost);
         BoardError::Link(format!("the port failed (hang-up?): {e}"))
     }
 
@@ -231,7 +231,7 @@ impl<P: Read + Write> SerialBoard<P> {
                 self.stats.hellos += 1;
                 // The first Hello may be the boot we connected to; any later one is a reboot.
                 if self.stats.hellos > 1 || self.stats.answered > 0 {
-                    self.lifecycle = Lifecycle::Error(Fault::Rebooted);
+                    self.lifecycle = BoardLifecycle::Error(Fault::Rebooted);
                 }
                 return;
             }
@@ -242,7 +242,7 @@ impl<P: Read + Write> SerialBoard<P> {
                 statuses,
             } => {
                 self.stats.telemetry += 1;
-                self.telemetry = Some(Telemetry {
+                self.telemetry = Some(BoardTelemetry {
                     received_at: Instant::now(),
                     lifecycle,
                     last_host_seq,
@@ -253,7 +253,7 @@ impl<P: Read + Write> SerialBoard<P> {
             Reply::Nak { .. } => self.stats.naks += 1,
             _ => {}
         }
-        let rebooted = self.lifecycle == Lifecycle::Error(Fault::Rebooted);
+        let rebooted = self.lifecycle == BoardLifecycle::Error(Fault::Rebooted);
         if let (Some(lifecycle), false) = (reply.lifecycle(), rebooted) {
             self.lifecycle = lifecycle;
         }
@@ -268,7 +268,7 @@ impl<P: Read + Write> SerialBoard<P> {
             return Ok(reply);
         };
         Err(match (code, lifecycle) {
-            (NakCode::Faulted, Lifecycle::Error(fault)) => BoardError::Faulted(fault),
+            (NakCode::Faulted, BoardLifecycle::Error(fault)) => BoardError::Faulted(fault),
             (NakCode::WrongState | NakCode::Faulted, state) => {
                 BoardError::WrongState { operation, state }
             }
@@ -290,7 +290,7 @@ impl<P: Read + Write> SerialBoard<P> {
     /// Refuse motion while the host knows the board rebooted or went silent.
     fn check_not_lost(&self) -> Result<(), BoardError> {
         match self.lifecycle {
-            Lifecycle::Error(fault @ (Fault::Rebooted | Fault::CommunicationLost)) => {
+            BoardLifecycle::Error(fault @ (Fault::Rebooted | Fault::CommunicationLost)) => {
                 Err(BoardError::Faulted(fault))
             }
             _ => Ok(()),
@@ -304,7 +304,7 @@ impl<P: Read + Write> SerialBoard<P> {
 }
 
 impl<P: Read + Write> Board for SerialBoard<P> {
-    fn lifecycle(&self) -> Lifecycle {
+    fn lifecycle(&self) -> BoardLifecycle {
         self.lifecycle
     }
 
@@ -324,7 +324,7 @@ impl<P: Read + Write> Board for SerialBoard<P> {
     /// Recover is also the way back from a lost link or a reboot: if the board answers,
     /// the host takes the board's own state (Unconfigured after a reboot or a recover).
     fn recover(&mut self) -> Result<(), BoardError> {
-        self.lifecycle = Lifecycle::Unconfigured;
+        self.lifecycle = BoardLifecycle::Unconfigured;
         match self.transact("recover", Request::Recover)? {
             Reply::Ack { lifecycle, .. } => {
                 self.lifecycle = lifecycle;

@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::lifecycle::{Fault, Lifecycle, Requirement};
+use super::lifecycle::{BoardLifecycle, Fault, Requirement};
 use super::lm628::Lm628;
 use super::motor::{DiscreteMotor, MotorModel, MotorState, encoder_count};
 use super::types::{
@@ -62,7 +62,7 @@ pub struct SimBoard {
     axes: [SimAxis; 2],
     period: f64,
     samples: u64,
-    lifecycle: Lifecycle,
+    lifecycle: BoardLifecycle,
     setup: BoardSetup,
     watchdog: Watchdog,
     watchdog_trip: Option<f64>,
@@ -101,7 +101,7 @@ impl SimBoard {
             axes: [axis(0), axis(1)],
             period,
             samples: 0,
-            lifecycle: Lifecycle::Unconfigured,
+            lifecycle: BoardLifecycle::Unconfigured,
             setup: BoardSetup::default(),
             watchdog: Watchdog::new(0.0),
             watchdog_trip: None,
@@ -136,7 +136,7 @@ impl SimBoard {
             axis.sample();
         }
         self.samples += 1;
-        if self.lifecycle == Lifecycle::Active {
+        if self.lifecycle == BoardLifecycle::Active {
             self.check_faults();
         }
     }
@@ -160,7 +160,7 @@ impl SimBoard {
             axis.chip.stop(kind);
         }
         self.watchdog.disarm();
-        self.lifecycle = Lifecycle::Error(fault);
+        self.lifecycle = BoardLifecycle::Error(fault);
     }
 
     /// When the watchdog last tripped (virtual s), if it did.
@@ -222,7 +222,9 @@ impl SimBoard {
             return Ok(());
         }
         Err(match self.lifecycle {
-            Lifecycle::Error(fault) if need != Requirement::InError => BoardError::Faulted(fault),
+            BoardLifecycle::Error(fault) if need != Requirement::InError => {
+                BoardError::Faulted(fault)
+            }
             state => BoardError::WrongState { operation, state },
         })
     }
@@ -239,7 +241,7 @@ impl SimBoard {
 }
 
 impl Board for SimBoard {
-    fn lifecycle(&self) -> Lifecycle {
+    fn lifecycle(&self) -> BoardLifecycle {
         self.lifecycle
     }
 
@@ -266,13 +268,13 @@ impl Board for SimBoard {
         self.setup = *setup;
         self.watchdog = Watchdog::new(setup.watchdog_timeout);
         self.watchdog_trip = None;
-        self.lifecycle = Lifecycle::Inactive;
+        self.lifecycle = BoardLifecycle::Inactive;
         Ok(())
     }
 
     fn activate(&mut self) -> Result<(), BoardError> {
         self.command("activate", Requirement::Configured)?;
-        if self.lifecycle == Lifecycle::Active {
+        if self.lifecycle == BoardLifecycle::Active {
             return Ok(());
         }
         for axis in Axis::ALL {
@@ -282,7 +284,7 @@ impl Board for SimBoard {
                 .map_err(Self::refused(axis))?;
         }
         self.watchdog.arm(self.now());
-        self.lifecycle = Lifecycle::Active;
+        self.lifecycle = BoardLifecycle::Active;
         Ok(())
     }
 
@@ -290,14 +292,14 @@ impl Board for SimBoard {
         self.command("deactivate", Requirement::Configured)?;
         self.each(AxisSet::BOTH, |c| c.stop(StopKind::MotorOff));
         self.watchdog.disarm();
-        self.lifecycle = Lifecycle::Inactive;
+        self.lifecycle = BoardLifecycle::Inactive;
         Ok(())
     }
 
     fn recover(&mut self) -> Result<(), BoardError> {
         self.command("recover", Requirement::InError)?;
         self.each(AxisSet::BOTH, |c| c.stop(StopKind::MotorOff));
-        self.lifecycle = Lifecycle::Unconfigured;
+        self.lifecycle = BoardLifecycle::Unconfigured;
         Ok(())
     }
 
@@ -334,7 +336,7 @@ impl Board for SimBoard {
 
     fn stop(&mut self, axes: AxisSet, kind: StopKind) -> Result<(), BoardError> {
         self.watchdog.feed(self.now());
-        if self.lifecycle == Lifecycle::Unconfigured {
+        if self.lifecycle == BoardLifecycle::Unconfigured {
             return Err(BoardError::WrongState {
                 operation: "stop",
                 state: self.lifecycle,

@@ -17,7 +17,7 @@ use super::latency::LatencyWindow;
 use super::stages::{Arrived, Posed, ScannerHealth};
 use super::world::SharedTruth;
 use crate::arm::board::drive::DriveError;
-use crate::arm::board::{Board, Lifecycle};
+use crate::arm::board::{Board, BoardLifecycle};
 use crate::arm::kinematics::JointPositions;
 use crate::estimate::PegObservation;
 use crate::estimate::{HeadingTracker, peg_pose_from_tactile};
@@ -228,7 +228,7 @@ impl Controller {
     fn joints(&mut self, seen: &mut Observations) -> Option<JointPositions> {
         match self.p.arm.read_joints() {
             Ok(q) => match self.p.arm.lifecycle() {
-                Lifecycle::Error(fault) => {
+                BoardLifecycle::Error(fault) => {
                     seen.board_error = Some(format!("the board reports {fault:?}"));
                     None
                 }

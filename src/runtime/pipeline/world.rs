@@ -15,8 +15,8 @@ use std::time::{Duration, Instant};
 use crate::arm::board::emulator::MotionTap;
 use crate::arm::board::sim::SimBoard;
 use crate::arm::board::{
-    Axis, AxisSet, Board, BoardError, BoardSetup, Breakpoint, Fault, Lifecycle, PidFilter, Status,
-    StopKind, Trajectory,
+    Axis, AxisSet, Board, BoardError, BoardLifecycle, BoardSetup, Breakpoint, Fault, PidFilter,
+    Status, StopKind, Trajectory,
 };
 use crate::geometry::Pose;
 use crate::geometry::Vec2;
@@ -123,9 +123,9 @@ impl SharedSimBoard {
 }
 
 impl Board for SharedSimBoard {
-    fn lifecycle(&self) -> Lifecycle {
+    fn lifecycle(&self) -> BoardLifecycle {
         self.with(|b| b.lifecycle())
-            .unwrap_or(Lifecycle::Error(Fault::CommunicationLost))
+            .unwrap_or(BoardLifecycle::Error(Fault::CommunicationLost))
     }
     fn configure(&mut self, setup: &BoardSetup) -> Result<(), BoardError> {
         self.with(|b| b.configure(setup))?

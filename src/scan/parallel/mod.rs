@@ -31,7 +31,7 @@ use reorient_sensor::protocol::{FrameMode, Message};
 
 pub use self::port::{DigitalPort, PortError, PortMatrix};
 pub use self::simulated::SimulatedPort;
-use super::lifecycle::{DEFAULT_THRESHOLD, Lifecycle};
+use super::lifecycle::{DEFAULT_THRESHOLD, ScannerLifecycle};
 use super::rate::{RateMeter, StatsTick};
 use super::wire::{CommandEncoder, Incoming, WireReceiver};
 use super::{
@@ -55,7 +55,7 @@ pub struct ParallelScanner<P: DigitalPort, C: Clock> {
     commands: CommandEncoder,
     wire: Vec<u8>,
     clock: C,
-    life: Lifecycle,
+    life: ScannerLifecycle,
     settings: ScanSettings,
     scanning: bool,
     boot_s: f64,
@@ -84,7 +84,7 @@ impl<P: DigitalPort, C: Clock> ParallelScanner<P, C> {
             commands: CommandEncoder::default(),
             wire: Vec::new(),
             clock,
-            life: Lifecycle::default(),
+            life: ScannerLifecycle::default(),
             settings: ScanSettings::default(),
             scanning: false,
             boot_s: 0.0,

@@ -21,7 +21,7 @@ use std::time::Duration;
 use reorient_sensor::protocol::{LinkStats, Message, Ping};
 
 use self::port::{ReadOutcome, SerialLink};
-use super::lifecycle::Lifecycle;
+use super::lifecycle::ScannerLifecycle;
 use super::rate::{RateMeter, StatsTick};
 use super::wire::{CommandEncoder, Incoming, WireReceiver};
 use super::{
@@ -79,7 +79,7 @@ pub struct SerialScanner {
     clock: RealClock,
     /// The device's latest Hello.
     hello: Option<Hello>,
-    life: Lifecycle,
+    life: ScannerLifecycle,
     settings: ScanSettings,
     /// Whether scanning should resume after a reconnect.
     scanning: bool,
@@ -102,7 +102,7 @@ impl SerialScanner {
             commands: CommandEncoder::default(),
             clock: RealClock::start(),
             hello: None,
-            life: Lifecycle::default(),
+            life: ScannerLifecycle::default(),
             settings: ScanSettings::default(),
             scanning: false,
             seq: 0,

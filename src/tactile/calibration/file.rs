@@ -28,7 +28,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::creep::CreepLaw;
+use super::creep::{CreepFit, CreepLaw};
+use super::creep_area::AreaCreepFit;
 use super::threshold::ThresholdMethod;
 
 /// Why a calibration file could not be read.
@@ -147,6 +148,38 @@ pub struct CreepCalibration {
     /// Per-taxel coefficients `[taxel, c]`. Default none.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub taxels: Vec<(usize, f64)>,
+}
+
+impl CreepCalibration {
+    /// The calibration of a fit to the loaded taxels' raw levels over a hold test
+    /// (appendix 2.2's log-time law), with each taxel's own coefficient.
+    pub fn from_fit(fit: &CreepFit) -> Self {
+        Self {
+            coefficient: fit.law.coefficient,
+            time_constant_s: fit.law.time_constant_s,
+            fitted_from: CreepFitSource::Levels,
+            residual_rms: fit.residual_rms,
+            hold_s: fit.span_s,
+            taxels: fit
+                .per_taxel
+                .iter()
+                .map(|t| (t.taxel, t.coefficient))
+                .collect(),
+        }
+    }
+
+    /// The calibration of a fit to the comparator's patch area over a hold test of
+    /// `hold_s` seconds (no per-taxel coefficients: the bits carry no levels).
+    pub fn from_area_fit(fit: &AreaCreepFit, hold_s: f64) -> Self {
+        Self {
+            coefficient: fit.law.coefficient,
+            time_constant_s: fit.law.time_constant_s,
+            fitted_from: CreepFitSource::Areas,
+            residual_rms: fit.residual_rms,
+            hold_s,
+            taxels: Vec::new(),
+        }
+    }
 }
 
 impl Default for CreepCalibration {

@@ -5,10 +5,11 @@ use std::f64::consts::{FRAC_PI_2, SQRT_2};
 
 use super::{Path, PlantError, PlantState};
 
-/// The pose of the pushed object: the contact point (mm) and the world angle (rad) of the
-/// pure translation line from the contact towards the centre of pressure.
+/// Where the pushed object is, as the plant models place it: the contact point (mm) and the
+/// world angle (rad) of the pure translation line from the contact towards the centre of
+/// pressure. (Not a pose of the object's frame: that is [`crate::geometry::Pose`].)
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pose {
+pub struct ContactHeading {
     pub contact: [f64; 2],
     pub heading: f64,
 }
@@ -19,15 +20,15 @@ pub struct Pose {
 /// φ with the x axis. Arc (Fig. 2.10): the contact is at polar angle ψ = s and radius ρ + d
 /// about the centre; the clockwise tangent there points at ψ − π/2, and the pure
 /// translation line is φ from it (as `curvesim.c` places the box).
-pub fn pose_of(path: &Path, state: &PlantState) -> Pose {
+pub fn pose_of(path: &Path, state: &PlantState) -> ContactHeading {
     match *path {
-        Path::Line => Pose {
+        Path::Line => ContactHeading {
             contact: [state.s, state.d],
             heading: state.phi,
         },
         Path::Arc { rho, centre } => {
             let r = rho + state.d;
-            Pose {
+            ContactHeading {
                 contact: [centre[0] + r * state.s.cos(), centre[1] + r * state.s.sin()],
                 heading: state.s - FRAC_PI_2 + state.phi,
             }
@@ -75,7 +76,7 @@ impl Outline {
     }
 
     /// The vertices placed at `pose` in the plane.
-    pub fn placed(&self, pose: &Pose) -> Vec<[f64; 2]> {
+    pub fn placed(&self, pose: &ContactHeading) -> Vec<[f64; 2]> {
         self.vertices.iter().map(|v| place(v, pose)).collect()
     }
 
@@ -102,12 +103,12 @@ impl Outline {
     }
 
     /// The centroid placed at `pose` in the plane.
-    pub fn placed_centroid(&self, pose: &Pose) -> [f64; 2] {
+    pub fn placed_centroid(&self, pose: &ContactHeading) -> [f64; 2] {
         place(&self.centroid(), pose)
     }
 }
 
-fn place(v: &[f64; 2], pose: &Pose) -> [f64; 2] {
+fn place(v: &[f64; 2], pose: &ContactHeading) -> [f64; 2] {
     let (sin, cos) = pose.heading.sin_cos();
     [
         pose.contact[0] + cos * v[0] - sin * v[1],
@@ -124,7 +125,7 @@ mod tests {
         let square = Outline::square_pushed_at_corner(50.0).unwrap();
         let centroid = square.centroid();
         assert!((centroid[0] - 25.0 * SQRT_2).abs() < 1e-12 && centroid[1].abs() < 1e-12);
-        let pose = Pose {
+        let pose = ContactHeading {
             contact: [3.0, 4.0],
             heading: 0.7,
         };
