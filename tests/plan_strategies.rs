@@ -25,6 +25,7 @@ fn request(radius: RadiusRule) -> PlanRequest {
     PlanRequest {
         geometry: geometry(),
         far_contact: Some(Vec2::new(28.0, 0.0)),
+        far_geometry: None,
         limits: PlanLimits {
             band: (1f64.to_radians(), 89f64.to_radians()),
             workspace: None,

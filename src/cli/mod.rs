@@ -16,12 +16,15 @@ mod output;
 pub mod parse;
 pub mod place;
 pub mod plan;
+mod plan_multi_push;
 mod plan_plot;
 pub mod plant_args;
 pub mod plot;
 pub mod poles;
 pub mod pose;
 mod pose_overlay;
+pub mod reach;
+mod reach_plot;
 pub mod replay;
 pub mod run;
 pub mod scan;
@@ -57,6 +60,7 @@ pub enum Command {
     Place(place::PlaceArgs),
     Simulate(simulate::SimulateArgs),
     Plan(plan::PlanArgs),
+    Reach(reach::ReachArgs),
     Decode(decode::DecodeArgs),
     Emulate(emulate::EmulateArgs),
     Arm(arm::ArmArgs),
@@ -83,7 +87,16 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Poles(args) => poles::run(args),
         Command::Place(args) => place::run(args),
         Command::Simulate(args) => simulate::run(args),
-        Command::Plan(args) => plan::run(&args),
+        Command::Plan(args) => {
+            return plan::run(&args).map(|planned| {
+                if planned {
+                    ExitCode::SUCCESS
+                } else {
+                    ExitCode::from(plan::EXIT_UNREACHABLE)
+                }
+            });
+        }
+        Command::Reach(args) => reach::run(&args),
         Command::Arm(args) => arm::run(&args),
         Command::Pose(args) => pose::run(&args),
         Command::Scan(args) => scan::run(args),

@@ -16,7 +16,9 @@ use serde_json::json;
 
 use super::output::{emit, emit_json};
 use super::parse::{finite_list, pose};
+use super::plan_multi_push;
 use super::plan_plot;
+use super::reach::check_on_pad;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum StrategyArg {
@@ -29,7 +31,14 @@ pub enum StrategyArg {
     Peg3,
     /// A single rotation, if one can do it (§5.1).
     OneStep,
+    /// Up to three pushes at either end of the peg, the cheapest by push length plus
+    /// transit time, robust to 0.5 mm and 1° of sensing error; an unreachable target exits
+    /// 1 with the nearest reachable one.
+    MultiPush,
 }
+
+/// Exit status of `reorient plan` for a valid target that no plan reaches.
+pub const EXIT_UNREACHABLE: u8 = 1;
 
 /// Plan the pushes that take the in-grasp peg from one pose to another on the pad.
 ///
@@ -98,9 +107,12 @@ pub fn peg_outline(pose: &Pose, width: f64, length: f64) -> Vec<Vec2> {
         .collect()
 }
 
-pub fn run(args: &PlanArgs) -> Result<()> {
+/// Plans; `Ok(false)` when the multi-push planner finds the valid target unreachable.
+pub fn run(args: &PlanArgs) -> Result<bool> {
     let start = pose(&args.from, "--from")?;
     let target = pose(&args.to, "--to")?;
+    check_on_pad(&start, "--from")?;
+    check_on_pad(&target, "--to")?;
     let via = args
         .via
         .iter()
@@ -136,6 +148,12 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         length_mm: length,
         ..InGraspPeg::default()
     };
+    if args.strategy == StrategyArg::MultiPush {
+        if !via.is_empty() {
+            bail!("--via does not apply to the multi-push strategy (it plans its own pushes)");
+        }
+        return plan_multi_push::run(args, &peg, &start, &target, band);
+    }
     let geometry = peg
         .push_geometry(&start, band, args.delta)
         .map_err(|e| match e {
@@ -153,6 +171,7 @@ pub fn run(args: &PlanArgs) -> Result<()> {
     let request = PlanRequest {
         geometry,
         far_contact: Some(Vec2::new(0.5 * length, 0.0)),
+        far_geometry: None,
         limits: PlanLimits {
             band,
             workspace: Some(pad),
@@ -176,17 +195,18 @@ pub fn run(args: &PlanArgs) -> Result<()> {
             .with_context(|| format!("cannot write plot {}", path.display()))?;
     }
     if args.json {
-        emit_json(&plans_json(&plans, &geometry, tolerance), true)
+        emit_json(&plans_json(&plans, &geometry, tolerance), true)?;
     } else {
-        emit(&plans_table(&plans, &geometry, tolerance))
+        emit(&plans_table(&plans, &geometry, tolerance))?;
     }
+    Ok(true)
 }
 
-fn pose_json(p: &Pose) -> serde_json::Value {
+pub(super) fn pose_json(p: &Pose) -> serde_json::Value {
     json!({"x": p.position.x, "y": p.position.y, "angle_deg": wrap_angle(p.angle).to_degrees()})
 }
 
-fn plans_json(plans: &[Plan], g: &PushGeometry, tolerance: f64) -> serde_json::Value {
+pub(super) fn plans_json(plans: &[Plan], g: &PushGeometry, tolerance: f64) -> serde_json::Value {
     let plans: Vec<_> = plans
         .iter()
         .map(|p| {
@@ -227,7 +247,7 @@ fn plans_json(plans: &[Plan], g: &PushGeometry, tolerance: f64) -> serde_json::V
     })
 }
 
-fn plans_table(plans: &[Plan], g: &PushGeometry, tolerance: f64) -> String {
+pub(super) fn plans_table(plans: &[Plan], g: &PushGeometry, tolerance: f64) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,

@@ -447,6 +447,7 @@ impl From<StrategyArg> for reorient::plan::Strategy {
             StrategyArg::Bisect => Self::Bisect,
             StrategyArg::Peg3 => Self::Peg3,
             StrategyArg::OneStep => Self::OneStep,
+            StrategyArg::MultiPush => Self::MultiPush,
         }
     }
 }

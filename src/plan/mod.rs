@@ -14,7 +14,10 @@
 //!   r₁ = f(r₂) or a minimum-distance criterion, every solution branch returned;
 //! - [`peg3`]: the peg-in-gripper three-step (§5.4): rotate about the centre of pressure,
 //!   push axially, rotate back;
-//! - [`plan_via`]: multi-step plans through waypoints (§5.3).
+//! - [`plan_via`]: multi-step plans through waypoints (§5.3);
+//! - [`multi_push`]: sequences of up to three pushes at either end of the in-grasp peg,
+//!   the cheapest by push length plus transit time, robust to the estimator's error;
+//!   [`reach`]: the targets it reaches from a start pose.
 //!
 //! The object answers a push as the straight-line locus approximation says (the plant
 //! models' δ): [`PushGeometry`]. Each step is checked against a band of usable pushing
@@ -24,9 +27,11 @@
 //! a new call from the current pose: plans carry no state.
 
 pub mod bisect;
+pub mod multi_push;
 pub mod one_step;
 pub mod peg3;
 pub mod pose;
+pub mod reach;
 pub mod segment;
 pub mod tangent;
 
@@ -48,6 +53,8 @@ pub enum PlanError {
     BadRadiusRatio(f64),
     #[error("workspace must be a finite box with min < max")]
     BadWorkspace,
+    #[error("planner settings: {0}")]
+    BadConfig(String),
     #[error("no {strategy} plan: {why}")]
     NoSolution { strategy: &'static str, why: String },
 }
@@ -60,6 +67,8 @@ pub enum Strategy {
     Bisect,
     Tangent,
     Peg3,
+    /// Pushes at either end of the peg ([`multi_push`]).
+    MultiPush,
 }
 
 impl Strategy {
@@ -69,6 +78,7 @@ impl Strategy {
             Strategy::Bisect => "arc-bisection",
             Strategy::Tangent => "tangent-arcs",
             Strategy::Peg3 => "peg 3-step",
+            Strategy::MultiPush => "multi-push",
         }
     }
 }
@@ -128,7 +138,7 @@ pub struct PlanLimits {
 }
 
 impl PlanLimits {
-    fn validate(&self) -> Result<(), PlanError> {
+    pub(crate) fn validate(&self) -> Result<(), PlanError> {
         let (lo, hi) = self.band;
         if !(lo.is_finite()
             && hi.is_finite()
@@ -221,6 +231,9 @@ pub struct PlanRequest {
     /// The far end of the object (object frame), for strategies that push there (the peg
     /// 3-step's axial push the other way); `None` if it cannot be pushed.
     pub far_contact: Option<Vec2>,
+    /// The push geometry of the far end, for [`Strategy::MultiPush`]; `None` if it cannot
+    /// be pushed.
+    pub far_geometry: Option<PushGeometry>,
     pub limits: PlanLimits,
     pub radius: RadiusRule,
 }
@@ -302,6 +315,7 @@ pub fn plan(
         Strategy::Bisect => bisect::plan(start, target, request)?,
         Strategy::Tangent => tangent::plan(start, target, request)?,
         Strategy::Peg3 => peg3::plan(start, target, request)?,
+        Strategy::MultiPush => multi_push::plan_for_request(start, target, request)?,
     };
     let tolerance = LOCUS_TOLERANCE * request.geometry.delta;
     plans.sort_by(|a, b| {

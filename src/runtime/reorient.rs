@@ -116,6 +116,7 @@ pub fn plan_request(
     Ok(PlanRequest {
         geometry,
         far_contact: None,
+        far_geometry: None,
         limits: PlanLimits {
             band: config.band,
             workspace: Some(pad),

@@ -21,6 +21,40 @@ pub enum PegContact {
     Corner(i8),
 }
 
+/// Which end of the peg the pusher pushes: the −x end (today's contact, pushing moves the
+/// peg along +x, into the grasp from that side) or the +x end (the mirror image: pushing
+/// moves it along −x).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PegEnd {
+    Minus,
+    Plus,
+}
+
+impl PegEnd {
+    /// −1 for the −x end, +1 for the +x end.
+    pub fn sign(self) -> f64 {
+        match self {
+            PegEnd::Minus => -1.0,
+            PegEnd::Plus => 1.0,
+        }
+    }
+
+    pub fn other(self) -> Self {
+        match self {
+            PegEnd::Minus => PegEnd::Plus,
+            PegEnd::Plus => PegEnd::Minus,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            PegEnd::Minus => "-x end",
+            PegEnd::Plus => "+x end",
+        }
+    }
+}
+
 /// The peg: body frame at its centre, axis along x.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InGraspPeg {
@@ -98,10 +132,36 @@ impl InGraspPeg {
         band: (f64, f64),
         delta: Option<f64>,
     ) -> Result<PushGeometry, WorldError> {
-        self.check_pose(pose)?;
+        self.push_geometry_of(PegEnd::Minus, pose, band, delta)
+    }
+
+    /// Where the pusher touches `end` (peg frame): [`SlidingBody::contact_local`] for the
+    /// −x end, its mirror image through the peg's mid-plane x = 0 for the +x end.
+    pub fn end_contact_local(&self, end: PegEnd) -> Vec2 {
+        let c = self.contact_local();
+        Vec2::new(end.sign() * c.x.abs(), c.y)
+    }
+
+    /// The push geometry of `end` at `pose`, as [`Self::push_geometry`] computes it for
+    /// the −x end: the pure translation line from that end's contact to the footprint's
+    /// centre of pressure (along −x in the peg frame for the +x end), δ from the
+    /// straight-line fit of that contact's exact fixed-contact locus. The pushed end must
+    /// protrude beyond the pad ([`WorldError::PusherInGrasp`] otherwise).
+    pub fn push_geometry_of(
+        &self,
+        end: PegEnd,
+        pose: &Pose,
+        band: (f64, f64),
+        delta: Option<f64>,
+    ) -> Result<PushGeometry, WorldError> {
+        let contact_local = self.end_contact_local(end);
+        let c = pose.to_world(contact_local);
+        let side = pad_side();
+        if c.x > 0.0 && c.x < side && c.y > 0.0 && c.y < side {
+            return Err(WorldError::PusherInGrasp);
+        }
         let footprint = self.footprint_on_pad(pose).ok_or(WorldError::OffSupport)?;
         let region = ContactRegion::polygon(&footprint, 1.0)?;
-        let contact_local = self.contact_local();
         let contact = pose.to_world(contact_local);
         let step = 0.5f64.to_radians();
         let spec = LocusSpec::sweep(band.0.max(step), band.1, step, band)?;

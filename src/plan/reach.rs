@@ -1,0 +1,194 @@
+//! The reachability map of the multi-push planner from a start pose: for each target
+//! angle, the grid of peg centres it reaches, with the fewest pushes each needs.
+//!
+//! "Reachable" is the planner's own test under its limits — tightened by the robust
+//! margin when the request has one — on the coarser sweep grids of
+//! [`SweepGrid::coarsened`], every sweep of which is on the planner's grids: a centre the
+//! map calls reachable the planner reaches (the map may miss a few the planner finds on
+//! its finer grids). Each sequence's affine map is made once per angle and solved for
+//! every grid point.
+
+use super::multi_push::MultiPushRequest;
+use super::multi_push::search::{Linear, MAX_PUSHES, sequences};
+use super::{PlanError, Pose, wrap_angle};
+use crate::mechanics::geometry::Vec2;
+use crate::world::peg::PegEnd;
+
+/// The grid of peg centres a map covers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReachRegion {
+    pub min: Vec2,
+    pub max: Vec2,
+    /// Grid spacing (mm).
+    pub step: f64,
+}
+
+impl ReachRegion {
+    /// The square of half-side `half_width` about `centre` on a `step` grid anchored at
+    /// `centre` (so the start's own centre is a grid point).
+    pub fn around(centre: Vec2, half_width: f64, step: f64) -> Self {
+        Self {
+            min: centre - Vec2::new(half_width, half_width),
+            max: centre + Vec2::new(half_width, half_width),
+            step,
+        }
+    }
+
+    fn validate(&self) -> Result<(), PlanError> {
+        let finite = self
+            .min
+            .iter()
+            .chain(self.max.iter())
+            .all(|v| v.is_finite());
+        if !(finite && self.min.x <= self.max.x && self.min.y <= self.max.y)
+            || !(self.step.is_finite() && self.step > 0.0)
+            || self.columns() * self.rows() > 4_000_000
+        {
+            return Err(PlanError::BadConfig(format!(
+                "reach region {self:?}: a finite box, a positive step, at most 4 million points"
+            )));
+        }
+        Ok(())
+    }
+
+    pub fn columns(&self) -> usize {
+        ((self.max.x - self.min.x) / self.step + 1e-9).floor() as usize + 1
+    }
+
+    pub fn rows(&self) -> usize {
+        ((self.max.y - self.min.y) / self.step + 1e-9).floor() as usize + 1
+    }
+
+    /// The grid point of column `i`, row `j`.
+    pub fn point(&self, i: usize, j: usize) -> Vec2 {
+        self.min + Vec2::new(i as f64, j as f64) * self.step
+    }
+}
+
+/// The map at one target angle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AngleReach {
+    /// The target orientation (rad, pad frame).
+    pub angle: f64,
+    /// The fewest pushes to each grid point (row-major: index j·columns + i), `None`
+    /// where none reaches it.
+    pub pushes: Vec<Option<u8>>,
+}
+
+impl AngleReach {
+    pub fn reachable(&self) -> usize {
+        self.pushes.iter().filter(|p| p.is_some()).count()
+    }
+
+    pub fn fraction(&self) -> f64 {
+        self.reachable() as f64 / self.pushes.len().max(1) as f64
+    }
+}
+
+/// The reachability map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReachMap {
+    pub start: Pose,
+    pub region: ReachRegion,
+    pub angles: Vec<AngleReach>,
+}
+
+/// A reachable grid target and how far it is from what was asked.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NearestTarget {
+    pub pose: Pose,
+    pub pushes: u8,
+    /// The distance of [`ReachMap::nearest`]'s metric (mm).
+    pub distance: f64,
+}
+
+impl ReachMap {
+    /// The reachable grid target nearest `target` in the metric
+    /// √(|Δp|² + (ℓ·Δφ)²), ℓ = `lever` (mm/rad; the peg's half-length: how far its ends
+    /// move when it turns), over every angle of the map.
+    pub fn nearest(&self, target: &Pose, lever: f64) -> Option<NearestTarget> {
+        let cols = self.region.columns();
+        let mut best: Option<NearestTarget> = None;
+        for a in &self.angles {
+            let da = lever * wrap_angle(a.angle - target.angle);
+            for (idx, p) in a.pushes.iter().enumerate() {
+                let Some(n) = p else { continue };
+                let q = self.region.point(idx % cols, idx / cols);
+                let d = ((q - target.position).norm_squared() + da * da).sqrt();
+                if best.is_none_or(|b| d < b.distance) {
+                    best = Some(NearestTarget {
+                        pose: Pose {
+                            position: q,
+                            angle: a.angle,
+                        },
+                        pushes: *n,
+                        distance: d,
+                    });
+                }
+            }
+        }
+        best
+    }
+}
+
+/// The map from `start` over the target orientations `angles` (rad, pad frame) and the
+/// grid `region`, for the planner's `request`.
+pub fn reach(
+    start: &Pose,
+    angles: &[f64],
+    region: &ReachRegion,
+    request: &MultiPushRequest,
+) -> Result<ReachMap, PlanError> {
+    if !(start.position.iter().all(|v| v.is_finite()) && start.angle.is_finite()) {
+        return Err(PlanError::NonFinitePose("start"));
+    }
+    if let Some(a) = angles.iter().find(|a| !a.is_finite()) {
+        return Err(PlanError::BadConfig(format!(
+            "target angle {a} is not finite"
+        )));
+    }
+    region.validate()?;
+    request.validate()?;
+    let models = request.end_models();
+    let ends: Vec<PegEnd> = models.iter().map(|m| m.end).collect();
+    let limits = request.search_limits_boxes();
+    let grid = request.config.grid.coarsened();
+    let (cols, rows) = (region.columns(), region.rows());
+    let mut out = Vec::with_capacity(angles.len());
+    let mut solutions = Vec::with_capacity(8);
+    for &angle in angles {
+        let turn = wrap_angle(angle - start.angle);
+        let mut linears: Vec<Linear> = Vec::new();
+        sequences(&ends, turn, &grid, |specs| {
+            if let Some(l) = Linear::new(start, specs, &models, &limits) {
+                linears.push(l);
+            }
+        });
+        // Fewest pushes first (the enumeration's order, kept stable).
+        linears.sort_by_key(|l| l.len());
+        let mut pushes = vec![None; cols * rows];
+        for j in 0..rows {
+            for i in 0..cols {
+                let p = region.point(i, j);
+                if limits.workspace.is_some_and(|w| !w.contains(p)) {
+                    continue;
+                }
+                'candidates: for l in &linears {
+                    l.solutions(p, false, &mut solutions);
+                    for u in &solutions {
+                        if l.path_ok(start, u, &limits) {
+                            pushes[j * cols + i] = Some(l.len().min(MAX_PUSHES) as u8);
+                            break 'candidates;
+                        }
+                    }
+                }
+            }
+        }
+        out.push(AngleReach { angle, pushes });
+    }
+    Ok(ReachMap {
+        start: *start,
+        region: *region,
+        angles: out,
+    })
+}
