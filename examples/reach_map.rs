@@ -59,10 +59,10 @@ fn main() {
         100.0 * reached as f64 / inside as f64
     };
     println!("angle°  robust: square %  disk %   nominal: square %  disk %");
-    for k in 0..angles.len() {
+    for (k, angle) in angles.iter().enumerate() {
         println!(
             "{:>6.0}  {:>16.1}  {:>6.1}  {:>18.1}  {:>6.1}",
-            angles[k] / DEG,
+            angle / DEG,
             100.0 * r.angles[k].fraction(),
             disk(&r, k),
             100.0 * n.angles[k].fraction(),

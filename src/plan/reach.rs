@@ -40,10 +40,9 @@ impl ReachRegion {
             .iter()
             .chain(self.max.iter())
             .all(|v| v.is_finite());
-        if !(finite && self.min.x <= self.max.x && self.min.y <= self.max.y)
-            || !(self.step.is_finite() && self.step > 0.0)
-            || self.columns() * self.rows() > 4_000_000
-        {
+        let ordered = finite && self.min.x <= self.max.x && self.min.y <= self.max.y;
+        let stepped = self.step.is_finite() && self.step > 0.0;
+        if !(ordered && stepped) || self.columns() * self.rows() > 4_000_000 {
             return Err(PlanError::BadConfig(format!(
                 "reach region {self:?}: a finite box, a positive step, at most 4 million points"
             )));
@@ -165,7 +164,7 @@ pub fn reach(
             }
         });
         // Fewest pushes first (the enumeration's order, kept stable).
-        linears.sort_by_key(|l| l.len());
+        linears.sort_by_key(|l| l.pushes_count());
         let mut pushes = vec![None; cols * rows];
         for j in 0..rows {
             for i in 0..cols {
@@ -177,7 +176,7 @@ pub fn reach(
                     l.solutions(p, false, &mut solutions);
                     for u in &solutions {
                         if l.path_ok(start, u, &limits) {
-                            pushes[j * cols + i] = Some(l.len().min(MAX_PUSHES) as u8);
+                            pushes[j * cols + i] = Some(l.pushes_count().min(MAX_PUSHES) as u8);
                             break 'candidates;
                         }
                     }

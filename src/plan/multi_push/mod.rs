@@ -243,10 +243,9 @@ impl MultiPushRequest {
         }
         let g = &c.grid;
         let steps = [g.pair_step, g.triple_step, g.mixed_step, g.max_sweep];
-        if !steps.iter().all(|v| v.is_finite() && *v > 0.0)
-            || !(g.min_sweep.is_finite() && g.min_sweep >= 0.0)
-            || !(1..=MAX_PUSHES).contains(&g.max_pushes)
-        {
+        let steps_ok = steps.iter().all(|v| v.is_finite() && *v > 0.0);
+        let min_ok = g.min_sweep.is_finite() && g.min_sweep >= 0.0;
+        if !(steps_ok && min_ok && (1..=MAX_PUSHES).contains(&g.max_pushes)) {
             return Err(PlanError::BadConfig(format!(
                 "sweep grid steps must be positive and 1 ≤ max pushes ≤ {MAX_PUSHES}: {g:?}"
             )));

@@ -212,7 +212,7 @@ impl Linear {
     }
 
     /// The number of pushes.
-    pub fn len(&self) -> usize {
+    pub fn pushes_count(&self) -> usize {
         self.n
     }
 
@@ -277,7 +277,7 @@ impl Linear {
                     lo = lo.max(ta.min(tb));
                     hi = hi.min(ta.max(tb));
                 }
-                if !(lo <= hi) || !lo.is_finite() || !hi.is_finite() {
+                if lo > hi || lo.is_nan() || !lo.is_finite() || !hi.is_finite() {
                     return;
                 }
                 let at = |t: f64| [u0[0] + t * v[0], u0[1] + t * v[1], u0[2] + t * v[2]];
