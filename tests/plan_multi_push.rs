@@ -360,3 +360,108 @@ proptest! {
         }
     }
 }
+
+mod cli {
+    //! `reorient reach` and `reorient plan --strategy multi-push` from the outside.
+
+    use std::process::{Command, Output};
+
+    fn reorient(args: &str) -> Output {
+        Command::new(env!("CARGO_BIN_EXE_reorient"))
+            .args(args.split_whitespace())
+            .output()
+            .expect("run reorient")
+    }
+
+    fn refused(args: &str, needle: &str) {
+        let out = reorient(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args}: {err}");
+        assert!(err.contains(needle), "{args}: `{err}` lacks `{needle}`");
+        assert!(!err.contains("panicked"));
+    }
+
+    #[test]
+    fn reach_prints_one_json_document_whose_counts_add_up() {
+        let out = reorient(
+            "reach --from 27.94,27.94,0 --angles -10:10:10 --half-width 3 --step 1 --json",
+        );
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let doc: serde_json::Value =
+            serde_json::from_slice(&out.stdout).expect("one JSON document");
+        let angles = doc["angles"].as_array().expect("angles");
+        assert_eq!(angles.len(), 3);
+        for a in angles {
+            let grid = a["pushes"].as_array().expect("rows");
+            assert_eq!(grid.len(), 7);
+            let reachable = grid
+                .iter()
+                .flat_map(|row| row.as_array().expect("row").iter())
+                .filter(|v| v.is_u64())
+                .count();
+            assert_eq!(reachable as u64, a["reachable"].as_u64().unwrap());
+            let by = &a["by_pushes"];
+            let sum: u64 = ["1", "2", "3"]
+                .iter()
+                .map(|k| by[k].as_u64().unwrap())
+                .sum();
+            assert_eq!(sum, reachable as u64);
+        }
+        // The start itself at its own angle is no move: reachable needs a push, so check
+        // only that a sideways neighbour at 0° is reachable (both ends, the margin on).
+        let zero = &angles[1]["pushes"];
+        assert!(zero[3][4].is_u64() || zero[4][3].is_u64(), "{zero}");
+    }
+
+    #[test]
+    fn bad_poses_are_refused_with_exit_2_naming_the_value() {
+        refused("reach --from 27.94,nan,0", "not a finite number");
+        refused("reach --from 27.94,27.94,inf", "not a finite number");
+        refused("reach --from 80,27.94,0", "x = 80");
+        refused("reach --from 27.94,27.94,0 --angles 10:-10:1", "--angles");
+        refused(
+            "plan --from 27.94,27.94,0 --to 27.94,-4,0 --strategy multi-push",
+            "y = -4",
+        );
+    }
+
+    #[test]
+    fn an_unreachable_target_exits_1_with_the_reason_and_the_nearest_reachable_target() {
+        let out = reorient(
+            "plan --from 27.94,27.94,0 --to 34,23,30 --strategy multi-push --band 2:80 --json",
+        );
+        assert_eq!(
+            out.status.code(),
+            Some(1),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let doc: serde_json::Value =
+            serde_json::from_slice(&out.stdout).expect("one JSON document");
+        assert_eq!(doc["reachable"], false);
+        assert!(doc["reason"].as_str().is_some_and(|r| !r.is_empty()));
+        let n = &doc["nearest_reachable"];
+        let (x, y, a) = (
+            n["x"].as_f64().unwrap(),
+            n["y"].as_f64().unwrap(),
+            n["angle_deg"].as_f64().unwrap(),
+        );
+        // The nearest reachable target is one the planner reaches.
+        let ok = reorient(&format!(
+            "plan --from 27.94,27.94,0 --to {x},{y},{a} --strategy multi-push --band 2:80 --json"
+        ));
+        assert_eq!(
+            ok.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&ok.stderr)
+        );
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("nearest reachable target"), "{err}");
+    }
+}
