@@ -41,6 +41,28 @@ fn main() {
         MultiPushRequest::for_peg(&peg, &start, band, 3.0, config).expect("both ends protrude")
     };
     let (robust, nominal) = (request(true), request(false));
+    // The mechanics behind the map (docs/planning.md).
+    let g = robust.minus.expect("−x geometry");
+    let margin = robust.config.margin.expect("robust by default");
+    let lever = g.contact.norm();
+    let grow = margin.position_mm + margin.angle_rad * lever;
+    println!(
+        "δ = {:.3} mm, b = {:.3} mm, δ − b = {:.3} mm; a 5 mm sideways shift needs the ends' \
+         turns to differ by {:.1}°; one transit {:.2} s; the robust jaw is {:.3} mm wider",
+        g.delta,
+        g.cop_distance,
+        g.delta - g.cop_distance,
+        (5.0 / (g.delta - g.cop_distance)).to_degrees(),
+        robust.transit_time().unwrap_or(f64::NAN),
+        grow
+    );
+    println!("axial room of each end from the start's centre (robust jaw):");
+    for deg in [0.0f64, 10.0, 20.0, 25.0, 30.0] {
+        let reach_x = lever * deg.to_radians().cos();
+        let minus = reach_x - 3.0 - grow - start.position.x;
+        let plus = start.position.x + reach_x - (side + 3.0 + grow);
+        println!("  at {deg:>4.0}°: −x end {minus:.2} mm, +x end {plus:.2} mm");
+    }
     let angles: Vec<f64> = (-30..=30).step_by(2).map(|k| f64::from(k) * DEG).collect();
     let region = ReachRegion::around(start.position, 10.0, 0.5);
     let r = reach(&start, &angles, &region, &robust).expect("valid map");
