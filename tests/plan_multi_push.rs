@@ -215,14 +215,27 @@ fn every_step_of_every_plan_to_unfiltered_targets_keeps_the_rules() {
     let mut reached = 0;
     let mut by_pushes = [0usize; 3];
     let mut transits = 0;
+    let mut misses = Vec::new();
     for t in &targets {
-        if let Ok(p) = plan(&s, t, &request) {
-            check_plan(&p, &request, tight);
-            reached += 1;
-            by_pushes[p.steps.len() - 1] += 1;
-            transits += p.cost.transits;
+        match plan(&s, t, &request) {
+            Ok(p) => {
+                check_plan(&p, &request, tight);
+                reached += 1;
+                by_pushes[p.steps.len() - 1] += 1;
+                transits += p.cost.transits;
+            }
+            Err(_) => {
+                let d = t.position - s.position;
+                misses.push(format!(
+                    "{:+.1}° ({:+.2}, {:+.2}) mm",
+                    t.angle / DEG,
+                    d.x,
+                    d.y
+                ));
+            }
         }
     }
+    println!("misses (rotation, centre moved): {}", misses.join("; "));
     println!(
         "unfiltered ±30°/5 mm targets reached (robust limits): {reached} of {} ({:.1} %); \
          by pushes 1/2/3: {by_pushes:?}; transits {transits}",
