@@ -111,8 +111,6 @@ pub fn peg_outline(pose: &Pose, width: f64, length: f64) -> Vec<Vec2> {
 pub fn run(args: &PlanArgs) -> Result<bool> {
     let start = pose(&args.from, "--from")?;
     let target = pose(&args.to, "--to")?;
-    check_on_pad(&start, "--from")?;
-    check_on_pad(&target, "--to")?;
     let via = args
         .via
         .iter()
@@ -152,6 +150,8 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
         if !via.is_empty() {
             bail!("--via does not apply to the multi-push strategy (it plans its own pushes)");
         }
+        check_on_pad(&start, "--from")?;
+        check_on_pad(&target, "--to")?;
         return plan_multi_push::run(args, &peg, &start, &target, band);
     }
     let geometry = peg
