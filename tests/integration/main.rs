@@ -24,6 +24,7 @@ mod mechanics_appendix1;
 mod mechanics_grid;
 mod mechanics_reference;
 mod mechanics_sliding;
+mod plan_multi_push;
 mod plan_strategies;
 mod plant_control;
 mod recording;
