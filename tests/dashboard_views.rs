@@ -229,7 +229,7 @@ fn typed_targets_and_gains_become_commands_and_bad_input_says_why() {
     assert_eq!((p.position.x, p.position.y), (30.0, 28.0));
     assert!((p.angle - 5f64.to_radians()).abs() < 1e-12);
     assert!(type_line(&mut app, 't', "30,28").is_empty());
-    assert!(app.message.as_ref().unwrap().contains("three numbers"));
+    assert!(app.notices.text().unwrap().contains("three numbers"));
     let effects = type_line(&mut app, 'g', "-10,-0.1,-0.001");
     assert!(matches!(&effects[..], [Effect::Send(LoopCommand::SetGains(g))] if g.k_phi == -10.0));
     // The arrow keys move the target from the plan's, Enter sends it.
@@ -251,9 +251,10 @@ fn pause_freeze_strategy_recording_and_quit() {
         app.handle_key(key(KeyCode::Char(' '))),
         vec![Effect::Send(LoopCommand::Pause)]
     );
+    // s: the strategy after the one in force (one-step, the last of the cycle).
     assert_eq!(
         app.handle_key(key(KeyCode::Char('s'))),
-        vec![Effect::Send(LoopCommand::SetStrategy(Strategy::Bisect))]
+        vec![Effect::Send(LoopCommand::SetStrategy(Strategy::Tangent))]
     );
     assert_eq!(
         app.handle_key(key(KeyCode::Char('e'))),
@@ -261,7 +262,7 @@ fn pause_freeze_strategy_recording_and_quit() {
     );
     // Recording without a recorder says so; with one it asks for it.
     assert!(app.handle_key(key(KeyCode::Char('r'))).is_empty());
-    assert!(app.message.as_ref().unwrap().contains("unavailable"));
+    assert!(app.notices.text().unwrap().contains("unavailable"));
     let mut with = App::live(true, "x.toml");
     assert_eq!(
         with.handle_key(key(KeyCode::Char('r'))),
@@ -308,7 +309,11 @@ fn synthetic_frame() -> FrameRecord {
 fn render_image(image: &reorient::tui::heatmap::TaxelImage) -> Buffer {
     let area = Rect::new(0, 0, 44, 22);
     let mut buf = Buffer::empty(area);
-    HeatMap { image }.render(area, &mut buf);
+    HeatMap {
+        image,
+        plain: false,
+    }
+    .render(area, &mut buf);
     buf
 }
 
@@ -363,6 +368,7 @@ fn the_contact_image_draws_centroid_axis_and_edges_over_the_bits() {
                 theta_rad: 0.0,
             },
         ],
+        footprint_lines: Vec::new(),
     };
     let buf = render_image(&contact_colours(&frame, Some(&pose)));
     let upper = |c: u16, r: u16| buf[(c, r / 2)].fg;

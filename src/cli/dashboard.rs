@@ -10,7 +10,8 @@ use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
 use reorient::runtime::targets::seeded_target;
 use reorient::scan::sim::SimConfig;
 use reorient::tactile::calibration::Calibration;
-use reorient::tui::{App, keys, run_live};
+use reorient::tui::progress::with_progress;
+use reorient::tui::{App, DashboardError, keys, run_live};
 use reorient_sensor::protocol::FrameMode;
 
 use super::parse::pose;
@@ -69,8 +70,23 @@ fn key_help() -> String {
     format!("Keys:\n{}", keys::help_text())
 }
 
+/// The message when there is no terminal to draw in.
+pub const NEEDS_A_TERMINAL: &str = "the dashboard needs a terminal; use `reorient run --headless`";
+
+/// Refuse, before any work, to open the dashboard without a terminal to draw in and read
+/// keys from.
+pub fn require_terminal() -> Result<()> {
+    use std::io::IsTerminal;
+    if std::io::stdout().is_terminal() && std::io::stdin().is_terminal() {
+        Ok(())
+    } else {
+        Err(anyhow!(NEEDS_A_TERMINAL))
+    }
+}
+
 /// Open the dashboard until the user quits.
 pub fn run(args: DashboardArgs) -> Result<()> {
+    require_terminal()?;
     let mut config = PegSimConfig {
         sensing: Sensing::Tactile(SimConfig::seeded(args.seed)),
         ..PegSimConfig::default()
@@ -80,7 +96,19 @@ pub fn run(args: DashboardArgs) -> Result<()> {
     }
     config.target = match &args.target {
         Some(text) => pose(text, "--target")?,
-        None => seeded_target(args.seed, &config).context("no target for the dashboard")?,
+        None => {
+            // The search takes seconds for some seeds: say so on the screen meanwhile.
+            let search = config.clone();
+            let seed = args.seed;
+            let found = with_progress(
+                &format!("searching for a reachable target with seed {seed}"),
+                move || seeded_target(seed, &search),
+            );
+            match ended_by_signal(found)? {
+                Some(target) => target.context("no target for the dashboard")?,
+                None => return Ok(()),
+            }
+        }
     };
     open(config, args.speed, args.calibration, args.record_dir, None)
 }
@@ -105,7 +133,20 @@ pub fn open(
         .map_err(|e| anyhow!("--speed {speed}: {e}"))?;
     let app = App::live(true, calibration_path);
     let toggle = dashboard_toggle(record_dir, metadata, tap);
-    run_live(app, handle, telemetry, Some(toggle)).context("the dashboard failed")
+    ended_by_signal(run_live(app, handle, telemetry, Some(toggle))).context("the dashboard failed")
+}
+
+/// The dashboard's result; a signal that ended it (the terminal already restored) ends
+/// the process with 128 + its number, as a shell expects.
+fn ended_by_signal<T>(result: Result<T, DashboardError>) -> Result<T, DashboardError> {
+    if let Err(DashboardError::Signalled(signal)) = &result {
+        eprintln!(
+            "reorient: {}; the terminal is restored",
+            DashboardError::Signalled(*signal)
+        );
+        std::process::exit(128 + signal);
+    }
+    result
 }
 
 /// Records the dashboard may fall behind by before the oldest are dropped: a second of

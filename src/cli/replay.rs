@@ -76,6 +76,9 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<()> {
     if args.speed <= 0.0 {
         bail!("--speed must be a positive factor, got {}", args.speed);
     }
+    if !args.headless && !args.reprocess {
+        super::dashboard::require_terminal()?;
+    }
     let session = read_session(&args.file)?;
     if !args.headless && !args.reprocess {
         if let Some(t) = &session.truncation {

@@ -266,6 +266,9 @@ fn peg_config(args: &RunArgs) -> anyhow::Result<(PegSimConfig, Backends, Option<
 }
 
 fn run_peg(args: &RunArgs) -> anyhow::Result<bool> {
+    if !args.headless {
+        super::dashboard::require_terminal()?;
+    }
     let (config, backends, calibration) = peg_config(args)?;
     if !args.headless {
         if backends != Backends::Lockstep || config.sensing == Sensing::Ideal {

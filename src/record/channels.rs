@@ -333,7 +333,8 @@ fn pose_schema() -> Value {
             ("confidence", number()),
             ("clipped", boolean()),
             ("area_mm2", number()),
-            ("lines", array(line)),
+            ("lines", array(line.clone())),
+            ("footprint_lines", array(line)),
         ],
     );
     strict(

@@ -145,6 +145,7 @@ mod tests {
                 clipped: false,
                 area_mm2: 300.0,
                 lines,
+                footprint_lines: Vec::new(),
             }),
             no_pose: None,
         }

@@ -263,6 +263,11 @@ pub fn obey_operator(
             supervisor.stop(StopReason::EmergencyStop);
             CommandEffect::StopAxes
         }
+        LoopCommand::ResetEmergencyStop => {
+            return Err(
+                "this loop cannot clear an emergency stop: quit (q) and start again".into(),
+            );
+        }
         LoopCommand::Quit => {
             supervisor.stop(StopReason::OperatorQuit);
             CommandEffect::StopAxes

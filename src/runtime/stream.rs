@@ -123,6 +123,11 @@ pub struct PoseSummary {
     pub area_mm2: f64,
     /// The peg's sides and visible ends, when Hough paired them.
     pub lines: Vec<LineRecord>,
+    /// The chosen footprint's two long sides and its seen ends, when edges gave one: the
+    /// edge lines of the estimate in use (the Hough pairing runs only when the model fit
+    /// from the moments fails, so `lines` is often empty).
+    #[serde(default)]
+    pub footprint_lines: Vec<LineRecord>,
 }
 
 impl PoseRecord {
@@ -163,6 +168,7 @@ impl PoseSummary {
             })
             .collect();
         Self {
+            footprint_lines: pose.footprint.as_ref().map_or(Vec::new(), footprint_lines),
             centre_mm: [pose.centre_of_pressure.x, pose.centre_of_pressure.y],
             angle_rad: pose.axis_angle,
             moments_angle_rad: pose.moments_angle,
@@ -178,6 +184,28 @@ impl PoseSummary {
             lines,
         }
     }
+}
+
+/// A footprint's long sides (its centre line ± half the width along the normal) and its
+/// seen ends (normal to the axis), as lines x cos θ + y sin θ = ρ.
+fn footprint_lines(f: &crate::tactile::footprint::Footprint) -> Vec<LineRecord> {
+    let line = |normal: Vec2, through: Vec2| LineRecord {
+        rho_mm: normal.x * through.x + normal.y * through.y,
+        theta_rad: normal.y.atan2(normal.x),
+    };
+    let (axis, normal) = (f.axis(), f.normal());
+    let mid = f.centre_line_point(0.0);
+    let mut lines = vec![
+        line(normal, mid + normal * (f.width / 2.0)),
+        line(normal, mid - normal * (f.width / 2.0)),
+    ];
+    lines.extend(
+        [f.lo, f.hi]
+            .into_iter()
+            .flatten()
+            .map(|t| line(axis, f.centre_line_point(t))),
+    );
+    lines
 }
 
 /// One control cycle: the states relative to the tracked segment and the command.
@@ -396,6 +424,9 @@ pub enum LoopCommand {
     SetCreepCompensation(Option<CreepLaw>),
     /// Stop the arm now and end the run with [`StopReason::EmergencyStop`].
     EmergencyStop,
+    /// Clear an emergency stop so that the arm may move again (the operator's explicit
+    /// reset; a loop that cannot clear one refuses it).
+    ResetEmergencyStop,
     /// End the run.
     Quit,
 }

@@ -6,6 +6,7 @@ use crossterm::event::{KeyCode, KeyEvent};
 
 use super::calibration::CalibrationState;
 use super::keys::{Action, Views, action_for};
+use super::notice::{Notices, Tone};
 use super::picture::LoopPicture;
 use super::replay::Replay;
 use crate::control::Gains;
@@ -85,10 +86,9 @@ pub struct App {
     pub editor: Option<Editor>,
     /// The target being moved with the keys, `[x mm, y mm, angle rad]`.
     pub moving_target: Option<[f64; 3]>,
-    /// The strategy asked for last (index into [`STRATEGIES`]).
-    pub strategy: Option<usize>,
-    /// The latest notice: a refusal, the recorder's answer, an input error.
-    pub message: Option<String>,
+    /// The message area: the latest notice (acknowledgement, refusal, input error) and
+    /// the commands waiting for the loop's confirmation.
+    pub notices: Notices,
     pub recording: Recording,
     pub calibration: CalibrationState,
     pub replay: Option<Replay>,
@@ -96,6 +96,8 @@ pub struct App {
     pub telemetry_dropped: u64,
     /// The calibration file `w` writes.
     pub calibration_path: String,
+    /// Colours are off (NO_COLOR): the images and overlays are drawn as glyphs.
+    pub plain: bool,
 }
 
 impl App {
@@ -109,8 +111,7 @@ impl App {
             window_s: DEFAULT_WINDOW_S,
             editor: None,
             moving_target: None,
-            strategy: None,
-            message: None,
+            notices: Notices::default(),
             recording: if recorder {
                 Recording::Off
             } else {
@@ -120,6 +121,7 @@ impl App {
             replay: None,
             telemetry_dropped: 0,
             calibration_path: calibration_path.into(),
+            plain: super::heatmap::colours_off(),
         }
     }
 
@@ -137,6 +139,7 @@ impl App {
         if let Telemetry::Frame(frame) = &record {
             self.calibration.note_frame(frame);
         }
+        self.notices.note(&record);
         self.picture.apply(record);
     }
 
@@ -176,8 +179,30 @@ impl App {
         self.act(action)
     }
 
+    /// Post a notice in the message area.
+    pub fn say(&mut self, tone: Tone, text: impl Into<String>) {
+        self.notices.say(tone, text);
+    }
+
+    /// Send `command` to the loop, acknowledged in the message area.
+    fn ask(&mut self, command: LoopCommand) -> Vec<Effect> {
+        self.notices.sent(&command);
+        vec![Effect::Send(command)]
+    }
+
+    /// The dashboard's wall clock moved to `clock_s` (s since it started): stale notices
+    /// clear. Whether anything shown changed.
+    pub fn tick(&mut self, clock_s: f64) -> bool {
+        self.notices.tick(clock_s)
+    }
+
+    /// The strategy in force (the latest plan's), as an index into [`STRATEGIES`].
+    fn strategy_in_force(&self) -> Option<usize> {
+        let name = self.picture.plan.as_ref()?.strategy.as_str();
+        STRATEGIES.iter().position(|s| s.name() == name)
+    }
+
     fn act(&mut self, action: Action) -> Vec<Effect> {
-        let send = |c| vec![Effect::Send(c)];
         match action {
             Action::Quit => return vec![Effect::Send(LoopCommand::Quit), Effect::Quit],
             Action::Help => self.help = !self.help,
@@ -187,7 +212,7 @@ impl App {
             }
             Action::PauseResume => {
                 let paused = self.picture.status.as_ref().is_some_and(|s| s.paused);
-                return send(if paused {
+                return self.ask(if paused {
                     LoopCommand::Resume
                 } else {
                     LoopCommand::Pause
@@ -199,7 +224,8 @@ impl App {
                     None => Some(self.picture.clone()),
                 }
             }
-            Action::EmergencyStop => return send(LoopCommand::EmergencyStop),
+            Action::EmergencyStop => return self.ask(LoopCommand::EmergencyStop),
+            Action::ResetEmergencyStop => return self.reset_emergency_stop(),
             Action::Record => return self.toggle_recording(),
             Action::ToggleCalibration => {
                 self.view = match self.view {
@@ -209,15 +235,21 @@ impl App {
             }
             Action::TypeTarget => self.editor = Some(Editor::Target(String::new())),
             Action::MoveTarget(dx, dy, da) => self.move_target(dx, dy, da),
-            Action::SendTarget => {
-                if let Some(t) = self.moving_target.take() {
-                    return send(LoopCommand::SetTarget(pose_of_array(t)));
-                }
-            }
+            Action::SendTarget => match self.moving_target.take() {
+                Some(t) => return self.ask(LoopCommand::SetTarget(pose_of_array(t))),
+                None => self.say(
+                    Tone::Refused,
+                    "no moved target to send: move it first with ←↑↓→ , .",
+                ),
+            },
             Action::NextStrategy => {
-                let next = self.strategy.map_or(1, |i| (i + 1) % STRATEGIES.len());
-                self.strategy = Some(next);
-                return send(LoopCommand::SetStrategy(STRATEGIES[next]));
+                // The one after the strategy asked for last, else after the one in force.
+                let from = match self.notices.asked("SetStrategy") {
+                    Some(LoopCommand::SetStrategy(s)) => STRATEGIES.iter().position(|x| x == s),
+                    _ => self.strategy_in_force(),
+                };
+                let next = from.map_or(0, |i| (i + 1) % STRATEGIES.len());
+                return self.ask(LoopCommand::SetStrategy(STRATEGIES[next]));
             }
             Action::EditGains => self.editor = Some(Editor::Gains(String::new())),
             Action::WiderWindow => self.window_s = (self.window_s * 2.0).min(WINDOW_RANGE_S.1),
@@ -228,8 +260,8 @@ impl App {
             }
             Action::ApplyOtsu => match &self.calibration.otsu {
                 Some(Ok(level)) => return self.ask_threshold(*level, true),
-                Some(Err(why)) => self.message = Some(format!("no Otsu level: {why}")),
-                None => self.message = Some("no Otsu level yet: no frames".into()),
+                Some(Err(why)) => self.say(Tone::Refused, format!("no Otsu level: {why}")),
+                None => self.say(Tone::Refused, "no Otsu level yet: no frames"),
             },
             Action::HoldTest => return self.hold_test(),
             Action::Compensation => return self.toggle_compensation(),
@@ -254,10 +286,22 @@ impl App {
         Vec::new()
     }
 
+    /// `R`: clear an emergency stop — only when one is in force.
+    fn reset_emergency_stop(&mut self) -> Vec<Effect> {
+        if self.picture.emergency_stop().is_none() {
+            self.say(Tone::Refused, "no emergency stop to reset");
+            return Vec::new();
+        }
+        self.ask(LoopCommand::ResetEmergencyStop)
+    }
+
     fn toggle_recording(&mut self) -> Vec<Effect> {
         match self.recording {
             Recording::Unavailable => {
-                self.message = Some("recording is unavailable: no recorder was given".into());
+                self.say(
+                    Tone::Refused,
+                    "recording is unavailable: no recorder was given",
+                );
                 Vec::new()
             }
             Recording::Off => vec![Effect::Record(true)],
@@ -269,17 +313,20 @@ impl App {
     pub fn recording_result(&mut self, on: bool, result: Result<String, String>) {
         match result {
             Ok(what) => {
-                self.message = Some(format!(
-                    "recording {}: {what}",
-                    if on { "started" } else { "stopped" }
-                ));
+                self.say(
+                    Tone::Done,
+                    format!(
+                        "recording {}: {what}",
+                        if on { "started" } else { "stopped" }
+                    ),
+                );
                 self.recording = if on {
                     Recording::On(what)
                 } else {
                     Recording::Off
                 };
             }
-            Err(why) => self.message = Some(format!("recording: {why}")),
+            Err(why) => self.say(Tone::Refused, format!("recording refused: {why}")),
         }
     }
 
@@ -295,7 +342,7 @@ impl App {
     fn ask_threshold(&mut self, level: u8, otsu: bool) -> Vec<Effect> {
         self.calibration.requested = Some(level);
         self.calibration.otsu_applied = otsu;
-        vec![Effect::Send(LoopCommand::SetThreshold(level))]
+        self.ask(LoopCommand::SetThreshold(level))
     }
 
     fn hold_test(&mut self) -> Vec<Effect> {
@@ -310,21 +357,24 @@ impl App {
             .as_ref()
             .map_or(44 * 44, |f| usize::from(f.rows) * usize::from(f.cols));
         self.calibration.start_hold(now, taxels);
-        vec![Effect::Send(LoopCommand::Pause)]
+        self.ask(LoopCommand::Pause)
     }
 
     fn toggle_compensation(&mut self) -> Vec<Effect> {
         if self.calibration.compensating {
             self.calibration.compensating = false;
-            return vec![Effect::Send(LoopCommand::SetCreepCompensation(None))];
+            return self.ask(LoopCommand::SetCreepCompensation(None));
         }
         let Some(fit) = self.calibration.fitted() else {
-            self.message = Some("no creep fit yet: run a hold test first (h, wait, h)".into());
+            self.say(
+                Tone::Refused,
+                "no creep fit yet: run a hold test first (h, wait, h)",
+            );
             return Vec::new();
         };
         let law = fit.law;
         self.calibration.compensating = true;
-        vec![Effect::Send(LoopCommand::SetCreepCompensation(Some(law)))]
+        self.ask(LoopCommand::SetCreepCompensation(Some(law)))
     }
 
     /// A key while a line is being typed: characters, Backspace, Enter sends, Esc cancels.
@@ -346,9 +396,9 @@ impl App {
                     return Vec::new();
                 };
                 return match parse_editor(&editor) {
-                    Ok(command) => vec![Effect::Send(command)],
+                    Ok(command) => self.ask(command),
                     Err(why) => {
-                        self.message = Some(why);
+                        self.say(Tone::Refused, why);
                         Vec::new()
                     }
                 };

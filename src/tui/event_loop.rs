@@ -7,7 +7,8 @@
 //!
 //! The terminal goes into raw mode on the alternate screen through `ratatui::try_init`,
 //! whose panic hook restores it before the panic is reported; the normal and the error
-//! paths restore it with `ratatui::restore`.
+//! paths restore it with `ratatui::restore`, and so does an ending signal (SIGTERM,
+//! SIGHUP, SIGINT: [`super::signals`]), which ends the loop as `q` does.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -19,6 +20,8 @@ use crossterm::event::{self, Event, KeyEventKind};
 use ratatui::DefaultTerminal;
 
 use super::app::{App, Effect};
+use super::notice::Tone;
+use super::signals::{CaughtSignals, signal_name};
 use super::view::draw;
 use crate::runtime::live::LiveHandle;
 use crate::runtime::{LoopCommand, Telemetry, TelemetrySubscriber};
@@ -41,6 +44,9 @@ pub enum DashboardError {
     Input(String),
     #[error("the simulation: {0}")]
     Loop(String),
+    /// A signal ended the dashboard (the terminal was restored first).
+    #[error("ended by {}", signal_name(*.0))]
+    Signalled(i32),
 }
 
 /// The loop being watched.
@@ -113,8 +119,16 @@ fn run(
     mut recorder: Option<RecordToggle>,
 ) -> Result<(), DashboardError> {
     let stop = Arc::new(AtomicBool::new(false));
+    let signals = CaughtSignals::catch()?;
     let (input, input_thread) = spawn_input(stop.clone())?;
-    let result = select_loop(terminal, &mut app, watched.as_ref(), &mut recorder, &input);
+    let result = select_loop(
+        terminal,
+        &mut app,
+        watched.as_ref(),
+        &mut recorder,
+        &input,
+        &signals.received,
+    );
     stop.store(true, Ordering::Relaxed);
     let _ = input_thread.join();
     result
@@ -126,13 +140,20 @@ fn select_loop(
     watched: Option<&Watched>,
     recorder: &mut Option<RecordToggle>,
     input: &Receiver<Result<Event, String>>,
+    signals: &Receiver<i32>,
 ) -> Result<(), DashboardError> {
     let mut telemetry = watched.map_or_else(never, |w| w.telemetry.receiver.clone());
     let ticks = tick(FRAME_PERIOD);
     let mut dirty = true;
     let mut last_tick = Instant::now();
+    let started = last_tick;
     loop {
         select! {
+            recv(signals) -> signal => {
+                if let Ok(signal) = signal {
+                    return Err(DashboardError::Signalled(signal));
+                }
+            }
             recv(input) -> event => {
                 match event.map_err(|_| DashboardError::Input("the input thread ended".into()))? {
                     Ok(Event::Key(key)) if key.kind != KeyEventKind::Release => {
@@ -156,7 +177,7 @@ fn select_loop(
                         }
                     }
                     Err(_) => {
-                        app.message = Some("the loop has ended; q quits".into());
+                        app.say(Tone::Warning, "the loop has ended; q quits");
                         telemetry = never();
                     }
                 }
@@ -164,6 +185,7 @@ fn select_loop(
             }
             recv(ticks) -> _ => {
                 let now = Instant::now();
+                dirty |= app.tick((now - started).as_secs_f64());
                 dirty |= on_tick(app, watched, now - last_tick);
                 last_tick = now;
                 if dirty {
@@ -180,8 +202,8 @@ fn select_loop(
 fn on_tick(app: &mut App, watched: Option<&Watched>, wall: Duration) -> bool {
     let mut changed = false;
     if let Some(w) = watched {
-        if let Some(last) = w.handle.refusals().pop() {
-            app.message = Some(last);
+        for refusal in w.handle.refusals() {
+            app.notices.refused(&refusal);
             changed = true;
         }
         let dropped = w.telemetry.dropped();
@@ -207,7 +229,10 @@ fn carry_out(
                 if let Some(w) = watched
                     && !w.handle.send(command)
                 {
-                    app.message = Some("the loop has ended: the command was not sent".into());
+                    app.say(
+                        Tone::Refused,
+                        "the loop has ended: the command was not sent",
+                    );
                 }
             }
             Effect::Record(on) => match recorder {
@@ -215,7 +240,7 @@ fn carry_out(
                     let result = toggle(on);
                     app.recording_result(on, result);
                 }
-                None => app.message = Some("recording is unavailable".into()),
+                None => app.say(Tone::Refused, "recording is unavailable"),
             },
             Effect::SaveCalibration(calibration) => {
                 let path = app.calibration_path.clone();

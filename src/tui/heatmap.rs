@@ -20,6 +20,43 @@ pub const ON: Color = Color::Rgb(200, 200, 200);
 pub const CENTROID: Color = Color::Rgb(255, 40, 40);
 pub const AXIS: Color = Color::Rgb(255, 220, 0);
 pub const EDGE: Color = Color::Rgb(0, 200, 255);
+/// The estimated peg centre (from the contact pose and the arm), beside the centroid.
+pub const PEG_CENTRE: Color = Color::Rgb(60, 255, 90);
+
+/// What an overlay marks, for its glyph when colours are off (NO_COLOR) and the legend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Mark {
+    Edge,
+    Axis,
+    PegCentre,
+    Centroid,
+}
+
+impl Mark {
+    /// The glyph drawn in a cell holding this mark when colours are off.
+    pub fn glyph(self) -> &'static str {
+        match self {
+            Mark::Edge => "#",
+            Mark::Axis => ":",
+            Mark::PegCentre => "+",
+            Mark::Centroid => "@",
+        }
+    }
+
+    pub fn colour(self) -> Color {
+        match self {
+            Mark::Edge => EDGE,
+            Mark::Axis => AXIS,
+            Mark::PegCentre => PEG_CENTRE,
+            Mark::Centroid => CENTROID,
+        }
+    }
+}
+
+/// Whether colours are off: `NO_COLOR` set to anything non-empty (no-color.org).
+pub fn colours_off() -> bool {
+    std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty())
+}
 
 /// The heat ramp's stops (level, colour), levels 0–255.
 const RAMP: [(f64, [f64; 3]); 5] = [
@@ -50,6 +87,8 @@ pub struct TaxelImage {
     pub rows: usize,
     pub cols: usize,
     pub colours: Vec<Color>,
+    /// The overlay on each taxel, if any (the topmost drawn).
+    pub marks: Vec<Option<Mark>>,
 }
 
 /// The raw levels as heat colours; `None` for a frame without raw levels.
@@ -59,12 +98,32 @@ pub fn raw_colours(frame: &FrameRecord) -> Option<TaxelImage> {
         rows: usize::from(frame.rows),
         cols: usize::from(frame.cols),
         colours: raw.iter().map(|&l| level_colour(l)).collect(),
+        marks: vec![None; raw.len()],
     })
 }
 
-/// The thresholded image with the pose drawn over it: the Hough lines, then the axis, then
-/// the centroid on top.
+/// Which edge lines a pose's picture draws: the Hough pairing's when it ran, else the
+/// chosen footprint's sides and ends; and their name for the legend.
+pub fn edge_lines(pose: &PoseSummary) -> (&[crate::runtime::stream::LineRecord], &'static str) {
+    if pose.lines.is_empty() {
+        (&pose.footprint_lines, "fit edges")
+    } else {
+        (&pose.lines, "Hough")
+    }
+}
+
+/// The thresholded image with the pose drawn over it: the edge lines ([`edge_lines`]),
+/// then the axis, then the centroid on top.
 pub fn contact_colours(frame: &FrameRecord, pose: Option<&PoseSummary>) -> TaxelImage {
+    contact_picture(frame, pose, None)
+}
+
+/// [`contact_colours`] with the estimated peg centre (pad frame, mm) marked too.
+pub fn contact_picture(
+    frame: &FrameRecord,
+    pose: Option<&PoseSummary>,
+    peg_centre: Option<[f64; 2]>,
+) -> TaxelImage {
     let (rows, cols) = (usize::from(frame.rows), usize::from(frame.cols));
     let mut colours: Vec<Color> = (0..rows * cols)
         .map(|k| {
@@ -75,26 +134,39 @@ pub fn contact_colours(frame: &FrameRecord, pose: Option<&PoseSummary>) -> Taxel
             }
         })
         .collect();
+    let mut marks = vec![None; rows * cols];
+    let mut paint = |x: f64, y: f64, mark: Mark| {
+        if let Some(k) = taxel_at(x, y, rows, cols) {
+            colours[k] = mark.colour();
+            marks[k] = Some(mark);
+        }
+    };
     if let Some(pose) = pose {
-        let mut paint = |x: f64, y: f64, colour| {
-            if let Some(k) = taxel_at(x, y, rows, cols) {
-                colours[k] = colour;
-            }
-        };
         let reach = rows.max(cols) as f64 * PITCH_MM * 1.5;
-        for line in &pose.lines {
+        for line in edge_lines(pose).0 {
             let (s, c) = line.theta_rad.sin_cos();
             let foot = [line.rho_mm * c, line.rho_mm * s];
-            trace(foot, [-s, c], reach, &mut |x, y| paint(x, y, EDGE));
+            trace(foot, [-s, c], reach, &mut |x, y| paint(x, y, Mark::Edge));
         }
         let (s, c) = pose.angle_rad.sin_cos();
-        trace(pose.centre_mm, [c, s], reach, &mut |x, y| paint(x, y, AXIS));
-        paint(pose.centre_mm[0], pose.centre_mm[1], CENTROID);
+        trace(pose.centre_mm, [c, s], reach, &mut |x, y| {
+            paint(x, y, Mark::Axis)
+        });
+    }
+    // The estimated peg centre as a plus of five taxels, the centroid on top.
+    if let Some([x, y]) = peg_centre {
+        for (dx, dy) in [(0.0, 0.0), (1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)] {
+            paint(x + dx * PITCH_MM, y + dy * PITCH_MM, Mark::PegCentre);
+        }
+    }
+    if let Some(pose) = pose {
+        paint(pose.centre_mm[0], pose.centre_mm[1], Mark::Centroid);
     }
     TaxelImage {
         rows,
         cols,
         colours,
+        marks,
     }
 }
 
@@ -116,9 +188,30 @@ fn taxel_at(x: f64, y: f64, rows: usize, cols: usize) -> Option<usize> {
         .then(|| r as usize * cols + c as usize)
 }
 
-/// The half-block widget of a [`TaxelImage`].
+/// The half-block widget of a [`TaxelImage`]. With `plain` (colours off) each cell is
+/// a glyph instead: the mark of an overlay it holds ([`Mark::glyph`]), else a shade for
+/// how bright its two taxels are.
 pub struct HeatMap<'a> {
     pub image: &'a TaxelImage,
+    pub plain: bool,
+}
+
+/// The shade of a colour's brightness, for the plain image.
+fn shade(colours: &[Color]) -> &'static str {
+    let luma = |c: &Color| match c {
+        Color::Rgb(r, g, b) => {
+            0.299 * f64::from(*r) + 0.587 * f64::from(*g) + 0.114 * f64::from(*b)
+        }
+        _ => 0.0,
+    };
+    let mean = colours.iter().map(luma).sum::<f64>() / colours.len().max(1) as f64;
+    match mean {
+        m if m < 40.0 => " ",
+        m if m < 90.0 => "░",
+        m if m < 140.0 => "▒",
+        m if m < 190.0 => "▓",
+        _ => "█",
+    }
 }
 
 impl Widget for HeatMap<'_> {
@@ -137,7 +230,18 @@ impl Widget for HeatMap<'_> {
                 } else {
                     Color::Reset
                 };
-                if let Some(cell) = buf.cell_mut((x, y)) {
+                let Some(cell) = buf.cell_mut((x, y)) else {
+                    continue;
+                };
+                if self.plain {
+                    let mark = |r: usize| img.marks.get(r * img.cols + col).copied().flatten();
+                    let top = mark(2 * cell_row).max(mark(2 * cell_row + 1));
+                    let pair: Vec<Color> = [upper, lower]
+                        .into_iter()
+                        .filter(|c| *c != Color::Reset)
+                        .collect();
+                    cell.set_symbol(top.map_or_else(|| shade(&pair), Mark::glyph));
+                } else {
                     cell.set_symbol("▀").set_fg(upper).set_bg(lower);
                 }
             }

@@ -13,6 +13,7 @@ pub enum Action {
     PauseResume,
     Freeze,
     EmergencyStop,
+    ResetEmergencyStop,
     Record,
     ToggleCalibration,
     TypeTarget,
@@ -108,6 +109,12 @@ pub const BINDINGS: &[Binding] = &[
         "EMERGENCY STOP",
         Views::LOOP,
         &[(Char('e'), A::EmergencyStop)],
+    ),
+    one(
+        "R",
+        "reset the emergency stop",
+        Views::LOOP,
+        &[(Char('R'), A::ResetEmergencyStop)],
     ),
     one(
         "r",

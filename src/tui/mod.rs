@@ -13,7 +13,9 @@
 //! - [`calibration`]: the calibration view's state (threshold, Otsu, creep hold test, fit,
 //!   compensation, the calibration file); [`replay`]: the replay cursor;
 //! - widgets, one file each: [`heatmap`], [`states`], [`charts`], [`topdown`], [`status`],
-//!   [`help`] (overlay and footer), [`calibration_view`];
+//!   [`help`] (overlay and footer), [`calibration_view`], [`banner`] (the emergency stop);
+//! - [`words`]: stops and commands in words; [`notice`]: the message area (timestamped
+//!   notices that expire, commands waiting for the loop's confirmation);
 //! - [`view`]: the layout of each view and the too-small message;
 //! - [`event_loop`]: the input thread, the telemetry and the render tick in one crossbeam
 //!   `select!`, and the terminal's set-up and restoration (on quit, error and panic).
@@ -23,6 +25,7 @@
 //! screen); angles are shown in degrees.
 
 pub mod app;
+pub mod banner;
 pub mod calibration;
 pub mod calibration_view;
 pub mod charts;
@@ -30,12 +33,16 @@ pub mod event_loop;
 pub mod heatmap;
 pub mod help;
 pub mod keys;
+pub mod notice;
 pub mod picture;
+pub mod progress;
 pub mod replay;
+pub mod signals;
 pub mod states;
 pub mod status;
 pub mod topdown;
 pub mod view;
+pub mod words;
 
 pub use app::{App, Effect, View};
 pub use event_loop::{DashboardError, RecordToggle, run_live, run_replay};

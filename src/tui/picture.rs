@@ -3,6 +3,7 @@
 
 use std::collections::VecDeque;
 
+use super::words::{stop_badge, stop_sentence};
 use crate::runtime::Telemetry;
 use crate::runtime::stream::{
     CycleRecord, FrameRecord, PlanRecord, PoseRecord, StatusRecord, StoppedRecord, TruthRecord,
@@ -47,6 +48,10 @@ pub struct LoopPicture {
     pub frames: u64,
     /// The latest record's time (s).
     pub now: f64,
+    /// When the current run began: the first plan, or the first plan after a stop (s).
+    pub run_started: Option<f64>,
+    /// The latest stop's time, kept after the stop clears (s).
+    pub last_stop_t: Option<f64>,
 }
 
 impl LoopPicture {
@@ -61,10 +66,23 @@ impl LoopPicture {
             }
             Telemetry::Pose(r) => self.pose = Some(r),
             Telemetry::Cycle(r) => self.apply_cycle(r),
-            Telemetry::Plan(r) => self.plan = Some(r),
+            Telemetry::Plan(r) => {
+                let new_run = match (self.run_started, self.last_stop_t) {
+                    (None, _) => true,
+                    (Some(began), Some(stop)) => began < stop && r.t >= stop,
+                    (Some(_), None) => false,
+                };
+                if new_run {
+                    self.run_started = Some(r.t);
+                }
+                self.plan = Some(r);
+            }
             Telemetry::Truth(r) => self.apply_truth(r),
             Telemetry::Status(r) => self.status = Some(r),
-            Telemetry::Stopped(r) => self.stopped = Some(r),
+            Telemetry::Stopped(r) => {
+                self.last_stop_t = Some(r.t);
+                self.stopped = Some(r);
+            }
         }
     }
 
@@ -106,10 +124,10 @@ impl LoopPicture {
         self.truth = Some(r);
     }
 
-    /// The loop's state in a word: stopped (why), paused, running, or waiting for data.
+    /// The loop's state in a few words: the stop's badge, paused, running, or waiting.
     pub fn run_state(&self) -> String {
         if let Some(s) = &self.stopped {
-            return format!("STOPPED: {}", stop_words(&s.reason));
+            return stop_badge(&s.reason).into();
         }
         match &self.status {
             Some(s) if s.paused => "paused".into(),
@@ -117,26 +135,21 @@ impl LoopPicture {
             None => "waiting for the loop".into(),
         }
     }
-}
 
-/// A stop reason as words: its kind, then its fields (numbers to two decimals).
-pub fn stop_words(reason: &crate::runtime::StopReason) -> String {
-    let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(reason) else {
-        return format!("{reason:?}");
-    };
-    // The kind first (the map is sorted by key), then the fields.
-    let kind = fields
-        .get("reason")
-        .and_then(|v| v.as_str())
-        .unwrap_or("stopped");
-    let mut words = vec![kind.to_owned()];
-    for (key, value) in fields.iter().filter(|(k, _)| *k != "reason") {
-        let value = match value {
-            serde_json::Value::Number(n) => n.as_f64().map_or(n.to_string(), |x| format!("{x:.2}")),
-            serde_json::Value::String(s) => s.clone(),
-            other => other.to_string(),
-        };
-        words.push(format!("{key} {value}"));
+    /// The stop as a sentence with what to do next, while stopped.
+    pub fn stop_sentence(&self) -> Option<String> {
+        let s = self.stopped.as_ref()?;
+        let took = self
+            .run_started
+            .map(|began| s.t - began)
+            .filter(|d| *d >= 0.0);
+        Some(stop_sentence(&s.reason, took))
     }
-    words.join(", ")
+
+    /// The emergency stop in force, if one is: its record.
+    pub fn emergency_stop(&self) -> Option<&StoppedRecord> {
+        self.stopped
+            .as_ref()
+            .filter(|s| s.reason == crate::runtime::StopReason::EmergencyStop)
+    }
 }

@@ -6,6 +6,9 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Widget};
 
 use super::app::App;
+use super::words::{command_words, pose_words};
+use crate::runtime::LoopCommand;
+use crate::runtime::stream::pose_array;
 use crate::runtime::stream::{CycleRecord, PoseRecord};
 
 /// The panel's lines.
@@ -24,6 +27,7 @@ pub fn state_lines(app: &App) -> Vec<Line<'static>> {
             plan.strategy, plan.branch
         )));
     }
+    lines.extend(asked_lines(app));
     if let Some(t) = app.target() {
         let moving = if app.moving_target.is_some() {
             "  [Enter sends]"
@@ -37,12 +41,22 @@ pub fn state_lines(app: &App) -> Vec<Line<'static>> {
             t[2].to_degrees()
         )));
     }
+    // The peg's centre and axis as the loop estimates them, beside the simulation's truth.
+    let estimate = shown.cycle.as_ref().map(|c| c.pose);
+    if let Some(e) = estimate {
+        lines.push(Line::from(format!("peg est. {}", pose_words(e))));
+    }
     if let Some(truth) = &shown.truth {
+        let error = estimate.map_or(String::new(), |e| {
+            format!(
+                " (est. off {:.2} mm, {:.2}°)",
+                (e[0] - truth.pose[0]).hypot(e[1] - truth.pose[1]),
+                (e[2] - truth.pose[2]).to_degrees()
+            )
+        });
         lines.push(Line::from(format!(
-            "truth    {:.1}, {:.1} mm, {:.1}°",
-            truth.pose[0],
-            truth.pose[1],
-            truth.pose[2].to_degrees()
+            "truth    {}{error}",
+            pose_words(truth.pose)
         )));
     }
     lines
@@ -89,7 +103,7 @@ fn pose_lines(pose: Option<&PoseRecord>) -> Vec<Line<'static>> {
     match pose {
         Some(PoseRecord { pose: Some(p), .. }) => vec![
             Line::from(format!(
-                "pose {:.1}, {:.1} mm, {:.1}°",
+                "centroid {:.1}, {:.1} mm, axis {:.1}° (the patch's)",
                 p.centre_mm[0],
                 p.centre_mm[1],
                 p.angle_rad.to_degrees()
@@ -106,6 +120,31 @@ fn pose_lines(pose: Option<&PoseRecord>) -> Vec<Line<'static>> {
         }) => vec![Line::from(format!("no pose: {why}"))],
         _ => vec![Line::from("no pose yet")],
     }
+}
+
+/// The commands sent and not yet in force, each under the line of what is in force.
+fn asked_lines(app: &App) -> Vec<Line<'static>> {
+    let waiting = Style::default().fg(Color::Yellow);
+    app.notices
+        .pending
+        .iter()
+        .filter_map(|a| match &a.command {
+            LoopCommand::SetTarget(p) => Some(format!(
+                "asked    target {} (waiting for a plan)",
+                pose_words(pose_array(p))
+            )),
+            LoopCommand::SetStrategy(s) => Some(format!(
+                "asked    strategy {} (from the next plan)",
+                s.name()
+            )),
+            LoopCommand::SetGains(_) => Some(format!(
+                "asked    {} (waiting for a cycle)",
+                command_words(&a.command)
+            )),
+            _ => None,
+        })
+        .map(|text| Line::from(Span::styled(text, waiting)))
+        .collect()
 }
 
 /// The panel widget.

@@ -25,7 +25,9 @@ pub fn status_lines(app: &App) -> Vec<Line<'static>> {
             parts.push(match (latency, s.latency_p99_s) {
                 (Some(m), Some(p)) => format!("latency {:.1} ms (p99 {:.1})", m * 1e3, p * 1e3),
                 (Some(m), None) => format!("latency {:.1} ms", m * 1e3),
-                _ => "latency –".into(),
+                // PegSim's lockstep loop runs on a virtual clock and measures none; the
+                // real-time pipeline fills these in.
+                _ => "latency not measured by this loop".into(),
             });
             parts.push(format!(
                 "frames dropped {} lost {}",
@@ -51,6 +53,8 @@ pub fn status_lines(app: &App) -> Vec<Line<'static>> {
     } else {
         Color::Green
     };
+    let said = shown.stop_sentence().unwrap_or_default();
+    ours.extend(parts);
     vec![
         Line::from(vec![
             Span::styled(
@@ -60,8 +64,11 @@ pub fn status_lines(app: &App) -> Vec<Line<'static>> {
                     .bg(colour)
                     .add_modifier(Modifier::BOLD),
             ),
-            Span::raw(format!(" {}", ours.join(" │ "))),
+            Span::styled(
+                format!(" {said}"),
+                Style::default().add_modifier(Modifier::BOLD),
+            ),
         ]),
-        Line::from(format!(" {}", parts.join(" │ "))),
+        Line::from(format!(" {}", ours.join(" │ "))),
     ]
 }

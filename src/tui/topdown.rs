@@ -2,8 +2,9 @@
 //! path), the contact's path, the peg's outline at intervals (faint) and now (bright), and
 //! the target pose (a cross with its axis). Pad row 0 is at the top, as in the heat maps.
 
-use ratatui::style::Color;
+use ratatui::style::{Color, Style};
 use ratatui::symbols::Marker;
+use ratatui::text::{Line, Span};
 use ratatui::widgets::Block;
 use ratatui::widgets::canvas::{Canvas, Context, Line as CanvasLine, Points};
 
@@ -38,13 +39,35 @@ fn polyline(ctx: &mut Context, points: &[[f64; 2]], closed: bool, color: Color) 
     }
 }
 
+/// The estimated peg's colour.
+const ESTIMATE: Color = Color::Cyan;
+
+/// The overlays' legend: colours, or with colours off the letters drawn at the points.
+fn legend(plain: bool) -> Line<'static> {
+    let items = [
+        (Color::Blue, "plan"),
+        (Color::Green, "contact path"),
+        (ESTIMATE, "E peg est."),
+        (Color::Magenta, "T target"),
+    ];
+    let mut spans = vec![Span::raw(" ")];
+    for (colour, name) in items {
+        if !plain {
+            spans.push(Span::styled("■ ", Style::default().fg(colour)));
+        }
+        spans.push(Span::raw(format!("{name}  ")));
+    }
+    Line::from(spans)
+}
+
 /// The view's canvas.
 pub fn top_down(app: &App) -> Canvas<'_, impl Fn(&mut Context<'_>) + '_> {
     let side = PAD_SIZE_MM;
     Canvas::default()
         .block(
             Block::bordered()
-                .title(" top-down: pad, plan (blue), contact path (green), peg, target (magenta) "),
+                .title(" top-down: pad, true peg (white), earlier (grey) ")
+                .title_bottom(legend(app.plain)),
         )
         .marker(Marker::Braille)
         .x_bounds([-MARGIN_MM, side + MARGIN_MM])
@@ -69,7 +92,22 @@ pub fn top_down(app: &App) -> Canvas<'_, impl Fn(&mut Context<'_>) + '_> {
                 coords: &path,
                 color: Color::Green,
             });
+            // The estimated peg centre and axis, beside the true outline.
+            if let Some(c) = &shown.cycle {
+                let (s, co) = c.pose[2].sin_cos();
+                let half = 12.0;
+                segment(
+                    ctx,
+                    [c.pose[0] - half * co, c.pose[1] - half * s],
+                    [c.pose[0] + half * co, c.pose[1] + half * s],
+                    ESTIMATE,
+                );
+                let (x, y) = at([c.pose[0], c.pose[1]]);
+                ctx.print(x, y, Span::styled("E", Style::default().fg(ESTIMATE)));
+            }
             if let Some(t) = app.target() {
+                let (x, y) = at([t[0], t[1]]);
+                ctx.print(x, y, Span::styled("T", Style::default().fg(Color::Magenta)));
                 let (s, c) = t[2].sin_cos();
                 let half = 8.0;
                 let a = [t[0] - half * c, t[1] - half * s];

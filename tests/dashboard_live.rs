@@ -1,0 +1,228 @@
+//! The dashboard as a live instrument (issue 17), on ratatui's TestBackend fed the
+//! telemetry of a seeded lockstep simulation: stops said in words with the next step,
+//! every command acknowledged when the loop's records show it in force or refused with
+//! the reason, stale notices cleared, the emergency stop's banner and reset key.
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+
+use reorient::plan::{Pose, Strategy};
+use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
+use reorient::runtime::{LoopCommand, Telemetry};
+use reorient::scan::sim::SimConfig;
+use reorient::tui::notice::{INFO_LIFETIME_S, Tone};
+use reorient::tui::{App, Effect, draw};
+use reorient_sensor::protocol::FrameMode;
+
+/// A seeded tactile push of 4 mm along the peg's axis, with raw levels.
+fn sim() -> PegSim {
+    let mut config = PegSimConfig {
+        sensing: Sensing::Tactile(SimConfig::seeded(3)),
+        frame_mode: FrameMode::Raw,
+        ..PegSimConfig::default()
+    };
+    config.reorient.strategy = Strategy::OneStep;
+    config.target = Pose::new(config.start.position.x + 4.0, config.start.position.y, 0.0);
+    PegSim::new(config).unwrap()
+}
+
+/// The records of up to `cycles` control periods of `sim` (fewer if it stops).
+fn run(sim: &mut PegSim, cycles: usize) -> Vec<Telemetry> {
+    let sub = sim.telemetry.subscribe(1 << 20);
+    for _ in 0..cycles {
+        if sim.cycle().is_some() {
+            break;
+        }
+    }
+    sub.receiver.try_iter().collect()
+}
+
+fn feed(app: &mut App, records: Vec<Telemetry>) {
+    for r in records {
+        app.apply(r);
+    }
+}
+
+fn screen(app: &App) -> String {
+    let mut terminal = Terminal::new(TestBackend::new(160, 48)).unwrap();
+    terminal.draw(|f| draw(f, app)).unwrap();
+    terminal.backend().to_string()
+}
+
+fn key(code: KeyCode) -> KeyEvent {
+    KeyEvent::new(code, KeyModifiers::NONE)
+}
+
+fn type_line(app: &mut App, start: char, line: &str) -> Vec<Effect> {
+    app.handle_key(key(KeyCode::Char(start)));
+    for c in line.chars() {
+        app.handle_key(key(KeyCode::Char(c)));
+    }
+    app.handle_key(key(KeyCode::Enter))
+}
+
+#[test]
+fn a_reached_target_is_said_in_words_with_what_to_do_next() {
+    let mut sim = sim();
+    let mut app = App::live(false, "calibration.toml");
+    feed(&mut app, run(&mut sim, 3000));
+    assert!(sim.stopped().is_some(), "the 4 mm push ends");
+    let said = app.picture.stop_sentence().expect("a stop");
+    // The run began with the first plan at the first cycle and ended with the stop.
+    let stop = app.picture.stopped.as_ref().unwrap();
+    let took = stop.t - app.picture.run_started.unwrap();
+    assert!(
+        said.starts_with(&format!("target reached in {took:.1} s — ")),
+        "{said}"
+    );
+    assert!(said.contains("t: new target"), "{said}");
+    let shown = screen(&app);
+    assert!(shown.contains(" TARGET REACHED "), "{shown}");
+    assert!(!shown.contains("target_reached"), "{shown}");
+    insta::assert_snapshot!("stop_message", shown);
+}
+
+#[test]
+fn a_typed_target_is_acknowledged_when_a_plan_carries_it() {
+    let mut sim = sim();
+    let mut app = App::live(false, "calibration.toml");
+    feed(&mut app, run(&mut sim, 5));
+    let effects = type_line(&mut app, 't', "30,28,5");
+    let [Effect::Send(LoopCommand::SetTarget(_))] = &effects[..] else {
+        panic!("{effects:?}");
+    };
+    let words = "30.0, 28.0 mm, 5.0°";
+    assert_eq!(app.notices.current.as_ref().unwrap().tone, Tone::Info);
+    assert!(
+        app.notices
+            .text()
+            .unwrap()
+            .starts_with(&format!("sent target {words}"))
+    );
+    let shown = screen(&app);
+    assert!(
+        shown.contains(&format!("asked    target {words} (waiting for a plan)")),
+        "{shown}"
+    );
+    // The target line shows what is in force (the plan's), not what was typed.
+    assert!(!shown.contains(&format!("target   {words}")), "{shown}");
+    // The loop's plan for it (the planner allows few targets until multi-push plans
+    // land, so the record is the simulation's first plan with the asked target).
+    let mut plan = app.picture.plan.clone().unwrap();
+    plan.t = app.picture.now + 0.01;
+    plan.target = [30.0, 28.0, 5f64.to_radians()];
+    let steps = plan.steps.len();
+    app.apply(Telemetry::Plan(plan));
+    let notice = app.notices.current.as_ref().unwrap();
+    assert_eq!(notice.tone, Tone::Done, "{notice:?}");
+    assert_eq!(
+        notice.text,
+        format!(
+            "target {words} in force: one-step plan of {steps} step{}",
+            if steps == 1 { "" } else { "s" }
+        )
+    );
+    assert!(app.notices.pending.is_empty());
+    let shown = screen(&app);
+    assert!(shown.contains(&format!("target   {words}")), "{shown}");
+    // The notice clears once stale.
+    app.tick(INFO_LIFETIME_S + 0.1);
+    assert!(app.notices.current.is_none());
+}
+
+#[test]
+fn a_target_no_plan_reaches_is_refused_with_the_planners_reason() {
+    let mut sim = sim();
+    let mut app = App::live(false, "calibration.toml");
+    feed(&mut app, run(&mut sim, 5));
+    let effects = type_line(&mut app, 't', "30,28,5");
+    let [Effect::Send(command)] = &effects[..] else {
+        panic!("{effects:?}");
+    };
+    sim.command(command.clone()).unwrap();
+    feed(&mut app, run(&mut sim, 3));
+    let notice = app.notices.current.clone().unwrap();
+    assert_eq!(notice.tone, Tone::Refused, "{notice:?}");
+    assert!(
+        notice
+            .text
+            .starts_with("target 30.0, 28.0 mm, 5.0° refused: no plan reaches it ("),
+        "{notice:?}"
+    );
+    let shown = screen(&app);
+    assert!(shown.contains(" NO PLAN "), "{shown}");
+    assert!(shown.contains("no plan reaches the target: "), "{shown}");
+    assert!(!shown.contains("no_plan"), "{shown}");
+}
+
+#[test]
+fn gains_are_acknowledged_from_the_cycles_and_a_refusal_says_why() {
+    let mut sim = sim();
+    let mut app = App::live(false, "calibration.toml");
+    feed(&mut app, run(&mut sim, 5));
+    let effects = type_line(&mut app, 'g', "-12,-0.2,-0.001");
+    let [Effect::Send(command)] = &effects[..] else {
+        panic!("{effects:?}");
+    };
+    sim.command(command.clone()).unwrap();
+    feed(&mut app, run(&mut sim, 2));
+    let notice = app.notices.current.clone().unwrap();
+    assert_eq!(notice.tone, Tone::Done, "{notice:?}");
+    assert_eq!(notice.text, "gains kφ -12 kd -0.2 ki -0.001 in force");
+    // The loop's refusal is tied to the command and worded, not a Debug dump.
+    type_line(&mut app, 'g', "-12,-0.2,-0.001");
+    app.notices.refused(
+        "SetGains(Gains { k_phi: -12.0, k_d: -0.2, k_i: Some(-0.001) }) refused: \
+         the gains do not stabilise the loop",
+    );
+    let notice = app.notices.current.clone().unwrap();
+    assert_eq!(notice.tone, Tone::Refused);
+    assert_eq!(
+        notice.text,
+        "gains kφ -12 kd -0.2 ki -0.001 refused: the gains do not stabilise the loop"
+    );
+    let shown = screen(&app);
+    assert!(!shown.contains("Gains {"), "{shown}");
+    insta::assert_snapshot!("refusal", shown);
+}
+
+#[test]
+fn a_command_the_loop_never_confirms_is_reported() {
+    let mut app = App::live(false, "calibration.toml");
+    feed(&mut app, run(&mut sim(), 5));
+    app.tick(1.0);
+    type_line(&mut app, 't', "30,28,5");
+    // No record of the loop comes: the lockstep simulation is not stepped.
+    assert!(!app.tick(3.0), "nothing changes before the deadline");
+    assert!(app.tick(6.5));
+    let notice = app.notices.current.clone().unwrap();
+    assert_eq!(notice.tone, Tone::Warning);
+    assert_eq!(
+        notice.text,
+        "no confirmation of target 30.0, 28.0 mm, 5.0° from the loop after 5 s"
+    );
+    assert!(app.notices.pending.is_empty());
+}
+
+#[test]
+fn s_asks_for_the_strategy_after_the_one_in_force_and_shows_it_asked() {
+    let mut sim = sim();
+    let mut app = App::live(false, "calibration.toml");
+    feed(&mut app, run(&mut sim, 5));
+    // In force: one-step (the last of the cycle); s asks for tangent arcs, s again bisection.
+    assert_eq!(
+        app.handle_key(key(KeyCode::Char('s'))),
+        vec![Effect::Send(LoopCommand::SetStrategy(Strategy::Tangent))]
+    );
+    assert_eq!(
+        app.handle_key(key(KeyCode::Char('s'))),
+        vec![Effect::Send(LoopCommand::SetStrategy(Strategy::Bisect))]
+    );
+    let shown = screen(&app);
+    assert!(shown.contains("strategy one-step"), "{shown}");
+    assert!(
+        shown.contains("asked    strategy arc-bisection (from the next plan)"),
+        "{shown}"
+    );
+}
