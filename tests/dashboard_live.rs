@@ -6,9 +6,11 @@
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
+use ratatui::style::Color;
 
 use reorient::plan::{Pose, Strategy};
 use reorient::runtime::peg_sim::{PegSim, PegSimConfig, Sensing};
+use reorient::runtime::stream::StoppedRecord;
 use reorient::runtime::{LoopCommand, Telemetry};
 use reorient::scan::sim::SimConfig;
 use reorient::tui::notice::{INFO_LIFETIME_S, Tone};
@@ -225,4 +227,127 @@ fn s_asks_for_the_strategy_after_the_one_in_force_and_shows_it_asked() {
         shown.contains("asked    strategy arc-bisection (from the next plan)"),
         "{shown}"
     );
+}
+
+#[test]
+fn the_emergency_stop_shows_a_red_banner_and_r_asks_for_the_reset() {
+    let mut sim = sim();
+    let mut app = App::live(false, "calibration.toml");
+    feed(&mut app, run(&mut sim, 5));
+    assert_eq!(
+        app.handle_key(key(KeyCode::Char('R'))),
+        Vec::<Effect>::new(),
+        "no stop to reset"
+    );
+    assert_eq!(app.notices.text(), Some("no emergency stop to reset"));
+    let effects = app.handle_key(key(KeyCode::Char('e')));
+    assert_eq!(effects, vec![Effect::Send(LoopCommand::EmergencyStop)]);
+    sim.command(LoopCommand::EmergencyStop).unwrap();
+    // The stop's record as the loop publishes it. (PegSim's `cycle` returns early once
+    // stopped by a command, so today no record comes; publishing it is the loop's side.)
+    app.apply(Telemetry::Stopped(StoppedRecord {
+        t: app.picture.now,
+        reason: sim.stopped().expect("stopped"),
+    }));
+    let sub = sim.telemetry.subscribe(1 << 16);
+    sim.cycle();
+    feed(&mut app, sub.receiver.try_iter().collect());
+    let stop_t = app.picture.emergency_stop().expect("the stop").t;
+    assert_eq!(app.notices.current.as_ref().unwrap().tone, Tone::Done);
+    let mut terminal = Terminal::new(TestBackend::new(160, 48)).unwrap();
+    terminal.draw(|f| draw(f, &app)).unwrap();
+    let shown = terminal.backend().to_string();
+    assert!(shown.contains(" EMERGENCY STOP — R resets "), "{shown}");
+    assert!(
+        shown.contains(&format!(
+            "EMERGENCY STOP at {stop_t:.2} s on the loop's clock"
+        )),
+        "{shown}"
+    );
+    assert!(
+        shown.contains("Press R to reset the emergency stop."),
+        "{shown}"
+    );
+    // The banner is red; the status badge says so.
+    let buffer = terminal.backend().buffer();
+    let banner_row = (0..48)
+        .find(|&y| {
+            (0..160)
+                .map(|x| buffer[(x, y)].symbol())
+                .collect::<String>()
+                .contains("EMERGENCY STOP at")
+        })
+        .unwrap();
+    assert_eq!(buffer[(5, banner_row)].bg, Color::Red);
+    assert!(
+        shown.contains(" EMERGENCY STOP  EMERGENCY STOP: the arm is held"),
+        "{shown}"
+    );
+    insta::assert_snapshot!("emergency_stop", shown);
+    // R asks for the reset; PegSim cannot clear a stop yet, and its refusal is shown.
+    let effects = app.handle_key(key(KeyCode::Char('R')));
+    assert_eq!(effects, vec![Effect::Send(LoopCommand::ResetEmergencyStop)]);
+    let why = sim.command(LoopCommand::ResetEmergencyStop).unwrap_err();
+    app.notices.refused(&format!(
+        "{:?} refused: {why}",
+        LoopCommand::ResetEmergencyStop
+    ));
+    let notice = app.notices.current.clone().unwrap();
+    assert_eq!(notice.tone, Tone::Refused);
+    assert_eq!(notice.text, format!("emergency stop reset refused: {why}"));
+}
+
+#[test]
+fn under_no_color_the_overlays_are_distinct_glyphs_with_a_legend() {
+    let mut app = App::live(false, "calibration.toml");
+    feed(&mut app, run(&mut sim(), 20));
+    app.plain = true;
+    let shown = screen(&app);
+    let contact: String = shown
+        .lines()
+        .take(24)
+        .map(|l| l.chars().skip(47).take(44).collect::<String>())
+        .collect();
+    for glyph in ["@", ":", "#", "+"] {
+        assert!(contact.contains(glyph), "no {glyph} in\n{contact}");
+    }
+    assert!(
+        shown.contains("@centroid :axis #fit edges +peg est."),
+        "{shown}"
+    );
+    assert!(!shown.contains('▀'), "half blocks need colours:\n{shown}");
+}
+
+#[test]
+fn the_live_poses_edge_lines_are_drawn_in_cyan() {
+    use reorient::tui::heatmap::{EDGE, contact_colours, edge_lines};
+    let app = {
+        let mut app = App::live(false, "calibration.toml");
+        feed(&mut app, run(&mut sim(), 20));
+        app
+    };
+    let frame = app.picture.frame.clone().unwrap();
+    let pose = app.picture.pose.clone().unwrap().pose.unwrap();
+    // The live loop's pose: the model fit from the moments, no Hough pairing, so the
+    // fitted footprint's sides are the edge lines drawn.
+    let (lines, name) = edge_lines(&pose);
+    assert_eq!(name, "fit edges");
+    assert!(lines.len() >= 2, "{lines:?}");
+    let image = contact_colours(&frame, Some(&pose));
+    // Each side's taxels along it: a quarter of the pad's width of cyan at least.
+    let pitch = 1.27;
+    for side in &lines[..2] {
+        let (s, c) = side.theta_rad.sin_cos();
+        let cyan = (0..44 * 4)
+            .filter(|&k| {
+                let t = (k as f64 / 4.0 - 22.0) * pitch;
+                let (x, y) = (side.rho_mm * c - t * s, side.rho_mm * s + t * c);
+                let (col, row) = ((x / pitch).floor(), (y / pitch).floor());
+                (0.0..44.0).contains(&col)
+                    && (0.0..44.0).contains(&row)
+                    && image.colours[row as usize * 44 + col as usize] == EDGE
+            })
+            .count();
+        assert!(cyan >= 44, "{cyan} of {side:?}");
+    }
 }
