@@ -124,7 +124,8 @@ fn the_dashboard_runs_in_a_terminal_and_restores_it() {
     tmux.wait_for("the states changing", |s| states_panel(s) != before);
 
     tmux.keys(&["Space"]);
-    tmux.wait_for("paused", |s| s.contains(" paused "));
+    // The status badge starts its line (tmux trims the spaces after it).
+    tmux.wait_for("paused", |s| s.lines().any(|l| l.trim_end() == " paused"));
 
     tmux.keys(&["c"]);
     tmux.wait_for("calibration view", |s| s.contains("threshold in force 27"));
