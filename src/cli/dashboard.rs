@@ -26,8 +26,12 @@ use super::session_recording::{RECORDER_CAPACITY, dashboard_toggle, run_metadata
 /// picked with the seed, in real time. The dashboard shows the raw levels and the contact image with the pose,
 /// the states, their time histories, a top-down view and the loop's health; it calibrates
 /// the threshold and the creep, and commands the loop. It needs a terminal of at least
-/// 120×40 cells. After the target is reached the loop waits for a new one (t or the arrow
-/// keys).
+/// 132×44 cells. After the target is reached the loop waits for a new one (t or the arrow
+/// keys). The stop is said in words with what to do next; every command is acknowledged
+/// when the loop's records show it in force, or refused with the reason. `e` is the
+/// emergency stop (a red banner); `R` asks the loop to reset it. With NO_COLOR set the
+/// images' overlays are drawn as glyphs. Without a terminal it exits 2; SIGTERM and
+/// SIGHUP restore the terminal (exit 128 + the signal).
 #[derive(Debug, Clone, Args)]
 #[command(after_help = key_help())]
 pub struct DashboardArgs {
