@@ -11,7 +11,8 @@ use reorient::runtime::scenario::seeded_target;
 use reorient::runtime::scenario::{Scenario, Sensing};
 use reorient::scan::sim::SimConfig;
 use reorient::tactile::calibration::Calibration;
-use reorient::tui::{App, keys, run_live};
+use reorient::tui::progress::with_progress;
+use reorient::tui::{App, DashboardError, keys, run_live};
 use reorient_sensor::protocol::FrameMode;
 
 use super::parse::pose;
@@ -26,8 +27,12 @@ use super::session_recording::{RECORDER_CAPACITY, dashboard_toggle, run_metadata
 /// picked with the seed, in real time. The dashboard shows the raw levels and the contact image with the pose,
 /// the states, their time histories, a top-down view and the loop's health; it calibrates
 /// the threshold and the creep, and commands the loop. It needs a terminal of at least
-/// 120×40 cells. After the target is reached the loop waits for a new one (t or the arrow
-/// keys).
+/// 132×44 cells. After the target is reached the loop waits for a new one (t or the arrow
+/// keys). The stop is said in words with what to do next; every command is acknowledged
+/// when the loop's records show it in force, or refused with the reason. `e` is the
+/// emergency stop (a red banner); `R` asks the loop to reset it. With NO_COLOR set the
+/// images' overlays are drawn as glyphs. Without a terminal it exits 2; SIGTERM and
+/// SIGHUP restore the terminal (exit 128 + the signal).
 #[derive(Debug, Clone, Args)]
 #[command(after_help = key_help())]
 pub struct DashboardArgs {
@@ -70,8 +75,23 @@ fn key_help() -> String {
     format!("Keys:\n{}", keys::help_text())
 }
 
+/// The message when there is no terminal to draw in.
+pub const NEEDS_A_TERMINAL: &str = "the dashboard needs a terminal; use `reorient run --headless`";
+
+/// Refuse, before any work, to open the dashboard without a terminal to draw in and read
+/// keys from.
+pub fn require_terminal() -> Result<()> {
+    use std::io::IsTerminal;
+    if std::io::stdout().is_terminal() && std::io::stdin().is_terminal() {
+        Ok(())
+    } else {
+        Err(anyhow!(NEEDS_A_TERMINAL))
+    }
+}
+
 /// Open the dashboard until the user quits.
 pub fn run(args: DashboardArgs) -> Result<()> {
+    require_terminal()?;
     let mut config = Scenario {
         sensing: Sensing::Tactile(SimConfig::seeded(args.seed)),
         ..Scenario::default()
@@ -81,7 +101,19 @@ pub fn run(args: DashboardArgs) -> Result<()> {
     }
     config.target = match &args.target {
         Some(text) => pose(text, "--target")?,
-        None => seeded_target(args.seed, &config).context("no target for the dashboard")?,
+        None => {
+            // The search takes seconds for some seeds: say so on the screen meanwhile.
+            let search = config.clone();
+            let seed = args.seed;
+            let found = with_progress(
+                &format!("searching for a reachable target with seed {seed}"),
+                move || seeded_target(seed, &search),
+            );
+            match ended_by_signal(found)? {
+                Some(target) => target.context("no target for the dashboard")?,
+                None => return Ok(()),
+            }
+        }
     };
     open(config, args.speed, args.calibration, args.record_dir, None)
 }
@@ -106,7 +138,20 @@ pub fn open(
         .map_err(|e| anyhow!("--speed {speed}: {e}"))?;
     let app = App::live(true, calibration_path);
     let toggle = dashboard_toggle(record_dir, metadata, tap);
-    run_live(app, handle, telemetry, Some(toggle)).context("the dashboard failed")
+    ended_by_signal(run_live(app, handle, telemetry, Some(toggle))).context("the dashboard failed")
+}
+
+/// The dashboard's result; a signal that ended it (the terminal already restored) ends
+/// the process with 128 + its number, as a shell expects.
+fn ended_by_signal<T>(result: Result<T, DashboardError>) -> Result<T, DashboardError> {
+    if let Err(DashboardError::Signalled(signal)) = &result {
+        eprintln!(
+            "reorient: {}; the terminal is restored",
+            DashboardError::Signalled(*signal)
+        );
+        std::process::exit(128 + signal);
+    }
+    result
 }
 
 /// Records the dashboard may fall behind by before the oldest are dropped: a second of
