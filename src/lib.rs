@@ -54,6 +54,7 @@
 
 pub mod arm;
 pub mod control;
+pub mod live;
 pub mod mechanics;
 pub mod plan;
 pub mod plant;

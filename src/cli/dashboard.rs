@@ -11,6 +11,8 @@ use reorient::runtime::targets::seeded_target;
 use reorient::scan::sim::SimConfig;
 use reorient::tactile::calibration::Calibration;
 use reorient::tui::{App, keys, run_live};
+
+use super::live_args::{LiveArgs, live_commands};
 use reorient_sensor::protocol::FrameMode;
 
 use super::parse::pose;
@@ -50,6 +52,8 @@ pub struct DashboardArgs {
     /// (session-<UTC time>.mcap; docs/recording.md).
     #[arg(long, value_name = "DIR", default_value = ".")]
     pub record_dir: PathBuf,
+    #[command(flatten)]
+    pub live: LiveArgs,
 }
 
 impl Default for DashboardArgs {
@@ -61,6 +65,7 @@ impl Default for DashboardArgs {
             target: None,
             strategy: None,
             record_dir: PathBuf::from("."),
+            live: LiveArgs::default(),
         }
     }
 }
@@ -82,30 +87,69 @@ pub fn run(args: DashboardArgs) -> Result<()> {
         Some(text) => pose(text, "--target")?,
         None => seeded_target(args.seed, &config).context("no target for the dashboard")?,
     };
-    open(config, args.speed, args.calibration, args.record_dir, None)
+    open(
+        config,
+        args.speed,
+        args.calibration,
+        args.record_dir,
+        None,
+        &args.live,
+    )
 }
 
 /// Open the dashboard on the simulated peg run `config` (streamed with raw levels, which
 /// the heat map, the histogram and the creep test need), paced at `speed`, until the user
 /// quits. The record key writes new files in `record_dir`; `calibration` (and its path for
-/// the calibration view's `w`) is the one in force.
+/// the calibration view's `w`) is the one in force; `live` serves the stream to live
+/// clients, whose commands (with `--live-commands`) go to the loop beside the keys'.
 pub fn open(
     mut config: PegSimConfig,
     speed: f64,
     calibration_path: String,
     record_dir: PathBuf,
     calibration: Option<&Calibration>,
+    live: &LiveArgs,
 ) -> Result<()> {
     config.frame_mode = FrameMode::Raw;
     let metadata = run_metadata(&config, calibration)?;
     let mut sim = PegSim::new(config).context("cannot start the simulation")?;
     let telemetry = sim.telemetry.subscribe(TELEMETRY_CAPACITY);
     let tap = sim.telemetry.subscribe(RECORDER_CAPACITY);
+    let server = live.start(sim.telemetry.subscribe(RECORDER_CAPACITY), false)?;
     let handle = spawn(sim, Pace::RealTime { speed }, AfterStop::AwaitCommands)
         .map_err(|e| anyhow!("--speed {speed}: {e}"))?;
+    if let Some(commands) = live_commands(&server) {
+        // Ends when the server does (its sender goes) or the loop has gone.
+        let inbox = handle.command_sender();
+        std::thread::Builder::new()
+            .name("reorient-live-commands".into())
+            .spawn(move || {
+                for command in commands.iter() {
+                    if inbox.send(command).is_err() {
+                        break;
+                    }
+                }
+            })
+            .context("cannot start the live commands' thread")?;
+    }
     let app = App::live(true, calibration_path);
     let toggle = dashboard_toggle(record_dir, metadata, tap);
-    run_live(app, handle, telemetry, Some(toggle)).context("the dashboard failed")
+    let shown = run_live(app, handle, telemetry, Some(toggle)).context("the dashboard failed");
+    if let Some(server) = server {
+        let summary = server.finish()?;
+        eprintln!(
+            "live: {} records ({} dropped); client messages: {} commands obeyed, {} refused, \
+             {} malformed, {} oversized, {} unknown",
+            summary.records,
+            summary.dropped,
+            summary.commands_obeyed,
+            summary.commands_refused,
+            summary.malformed,
+            summary.oversized,
+            summary.unknown
+        );
+    }
+    shown
 }
 
 /// Records the dashboard may fall behind by before the oldest are dropped: a second of

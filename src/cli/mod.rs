@@ -10,6 +10,7 @@ mod contact_file;
 pub mod dashboard;
 pub mod decode;
 pub mod emulate;
+mod live_args;
 pub mod locus;
 mod locus_plot;
 mod output;

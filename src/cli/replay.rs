@@ -9,7 +9,7 @@ use anyhow::{Context, bail};
 use clap::Args;
 use reorient::record::reprocess::{ReprocessReport, reprocess};
 use reorient::record::{ChannelInfo, Session, Truncation, read_session};
-use reorient::runtime::Telemetry;
+use reorient::runtime::{Telemetry, TelemetryBus};
 use serde::Serialize;
 
 use super::output::{emit, emit_json};
@@ -51,6 +51,10 @@ pub struct ReplayArgs {
     /// Print one JSON document on stdout and nothing else there.
     #[arg(long)]
     pub json: bool,
+    /// With --headless and --live: the recording is streamed to the live clients at
+    /// --speed, then the summary printed.
+    #[command(flatten)]
+    pub live: super::live_args::LiveArgs,
 }
 
 /// What `--headless` prints.
@@ -99,6 +103,12 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<()> {
             t.chunks
         );
     }
+    if args.live.live.is_some() {
+        if !args.headless || args.reprocess {
+            bail!("replay --live streams with --headless only (not the dashboard or --reprocess)");
+        }
+        stream_live(&session.records, args)?;
+    }
     if args.reprocess {
         let report = reprocess(&session);
         return if args.json {
@@ -113,6 +123,27 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<()> {
     } else {
         emit(&summary_text(&summary))
     }
+}
+
+/// Publish `records` to the live server at `--speed` times their recorded pace: each
+/// record when the wall clock has come as far from the first as its `t` has, divided by
+/// the speed.
+fn stream_live(records: &[Telemetry], args: &ReplayArgs) -> anyhow::Result<()> {
+    let mut bus = TelemetryBus::new();
+    let live = args.live.start(bus.subscribe(1 << 14), args.json)?;
+    let started = std::time::Instant::now();
+    let first = records.first().map_or(0.0, Telemetry::time);
+    for record in records {
+        let due = ((record.time() - first) / args.speed).max(0.0);
+        let wait = due - started.elapsed().as_secs_f64();
+        if wait > 0.0 && wait.is_finite() {
+            std::thread::sleep(std::time::Duration::from_secs_f64(wait));
+        }
+        bus.publish(record);
+    }
+    drop(bus);
+    super::live_args::finish(live)?;
+    Ok(())
 }
 
 fn kind(record: &Telemetry) -> &'static str {

@@ -18,6 +18,7 @@ use reorient::tactile::calibration::{Calibration, load_calibration};
 use reorient_sensor::emulator::faults::FaultSpec;
 use serde::Serialize;
 
+use super::live_args::{LiveArgs, finish as finish_live, forward_commands, live_commands};
 use super::output::{emit, emit_json};
 use super::parse::{finite_number, gains, pose};
 use super::plan::StrategyArg;
@@ -123,6 +124,8 @@ pub struct RunArgs {
     /// it computes).
     #[arg(long, value_name = "X", value_parser = finite_number, allow_hyphen_values = true)]
     pub speed: Option<f64>,
+    #[command(flatten)]
+    pub live: LiveArgs,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -132,6 +135,9 @@ pub enum ScenarioArg {
     /// The thesis's testbed: a block on a table.
     Table,
 }
+
+/// Records the live server may fall behind by: a few seconds of an unpaced lockstep run.
+const LIVE_CAPACITY: usize = 16384;
 
 /// Exit status of a run that stopped short of the target.
 pub const EXIT_NOT_REACHED: u8 = 1;
@@ -280,6 +286,7 @@ fn run_peg(args: &RunArgs) -> anyhow::Result<bool> {
             "calibration.toml".into(),
             PathBuf::from("."),
             calibration.as_ref(),
+            &args.live,
         )?;
         return Ok(true);
     }
@@ -294,13 +301,24 @@ fn run_peg(args: &RunArgs) -> anyhow::Result<bool> {
         Backends::Lockstep => {
             let mut sim = PegSim::new(config).context("cannot start the simulation")?;
             let recorder = open_recorder(sim.telemetry.subscribe(RECORDER_CAPACITY))?;
-            let summary = match args.speed {
-                None => sim.run(),
-                Some(speed) => spawn(sim, Pace::RealTime { speed }, AfterStop::End)
-                    .map_err(anyhow::Error::msg)?
-                    .wait()
-                    .map_err(anyhow::Error::msg)?,
+            let live = args
+                .live
+                .start(sim.telemetry.subscribe(LIVE_CAPACITY), args.json)?;
+            let summary = match (args.speed, &live) {
+                (None, None) => sim.run(),
+                (speed, _) => {
+                    let pace =
+                        speed.map_or(Pace::AsFastAsPossible, |speed| Pace::RealTime { speed });
+                    let handle = spawn(sim, pace, AfterStop::End).map_err(anyhow::Error::msg)?;
+                    forward_commands(
+                        live_commands(&live),
+                        |c| handle.send(c),
+                        || handle.is_finished(),
+                    );
+                    handle.wait().map_err(anyhow::Error::msg)?
+                }
             };
+            finish_live(live)?;
             (summary, recorder)
         }
         Backends::Pipeline(devices) => {
@@ -310,7 +328,17 @@ fn run_peg(args: &RunArgs) -> anyhow::Result<bool> {
             }
             let mut pipeline = Pipeline::new(PipelineConfig::of_sim(&config, sensor, board))?;
             let recorder = open_recorder(pipeline.telemetry.subscribe(RECORDER_CAPACITY))?;
-            let summary = pipeline.start()?.wait()?;
+            let live = args
+                .live
+                .start(pipeline.telemetry.subscribe(LIVE_CAPACITY), args.json)?;
+            let handle = pipeline.start()?;
+            forward_commands(
+                live_commands(&live),
+                |c| handle.send(c),
+                || handle.is_finished(),
+            );
+            let summary = handle.wait()?;
+            finish_live(live)?;
             (summary, recorder)
         }
     };

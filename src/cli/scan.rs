@@ -7,6 +7,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, anyhow, bail};
 use clap::{Args, ValueEnum};
 use reorient::record::{Metadata, ScanRecorder};
+use reorient::runtime::stream::FrameRecord;
+use reorient::runtime::{Telemetry, TelemetryBus};
 use reorient::scan::frame::packed;
 use reorient::scan::lifecycle::DEFAULT_THRESHOLD;
 use reorient::scan::replay::ReplaySpeed;
@@ -105,6 +107,8 @@ pub struct ScanArgs {
     /// Print one JSON document on stdout and nothing else there.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub live: super::live_args::LiveArgs,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -184,7 +188,18 @@ pub fn run(args: ScanArgs) -> anyhow::Result<()> {
     let mut builder = SummaryBuilder::default();
     let mut recorder = None;
     let mut record_error = None;
+    // The live stream: each frame as the loop would publish it (as the recording holds it).
+    let mut bus = TelemetryBus::new();
+    let live = args.live.start(bus.subscribe(1 << 14), args.json)?;
     for event in run.events.iter() {
+        if let ScanEvent::Frame(frame) = &event
+            && live.is_some()
+        {
+            bus.publish(&Telemetry::Frame(FrameRecord::of_frame(
+                frame,
+                frame.host_time_s,
+            )));
+        }
         if let (ScanEvent::Connected { hello, .. }, Some((c, path))) = (&event, &calibration) {
             warn_if_other_device(c, path, hello);
         }
@@ -204,6 +219,8 @@ pub fn run(args: ScanArgs) -> anyhow::Result<()> {
         }
     }
     let outcome = run.wait()?;
+    drop(bus);
+    super::live_args::finish(live)?;
     if let (Some(writer), Some(path)) = (recorder, &args.record) {
         let closed = writer
             .finish()
@@ -305,7 +322,8 @@ fn record(
                 .map_err(|e| anyhow!(e))?;
             *recorder = Some(
                 ScanRecorder::create(path, args.force, hello, extra)
-                    .with_context(|| format!("--record {}", path.display()))?,
+                    .with_context(|| format!("--record {}", path.display()))?
+                    .with_log_clock(super::session_recording::log_clock()),
             );
         }
         ScanEvent::Frame(frame) => {

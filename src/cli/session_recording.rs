@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use reorient::record::LogClock;
 use reorient::record::metadata::{Metadata, peg_sim_config};
 use reorient::record::recorder::{Recorder, RecorderHandle};
 use reorient::runtime::peg_sim::PegSimConfig;
@@ -32,7 +33,17 @@ pub fn run_metadata(
     Ok(metadata)
 }
 
-/// Open `path` for recording and start writing what `subscriber` receives.
+/// The log clock of everything this process records or serves live: the wall clock,
+/// with the loop's t = 0 at the first call (made when the loop starts), so the recording
+/// and the live stream of a run carry the same log times and Foxglove's timeline shows
+/// when the run happened (the records keep the loop's clock).
+pub fn log_clock() -> LogClock {
+    static CLOCK: std::sync::OnceLock<LogClock> = std::sync::OnceLock::new();
+    *CLOCK.get_or_init(LogClock::wall_now)
+}
+
+/// Open `path` for recording and start writing what `subscriber` receives, on
+/// [`log_clock`].
 pub fn start(
     path: &Path,
     force: bool,
@@ -40,7 +51,8 @@ pub fn start(
     subscriber: TelemetrySubscriber<Telemetry>,
 ) -> anyhow::Result<RecorderHandle> {
     let recorder = Recorder::create(path, force, metadata)
-        .with_context(|| format!("--record {}", path.display()))?;
+        .with_context(|| format!("--record {}", path.display()))?
+        .with_log_clock(log_clock());
     Ok(recorder.spawn(subscriber)?)
 }
 

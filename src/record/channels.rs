@@ -1,12 +1,17 @@
 //! The channels of a recording: their topics, schema names and JSON schemas
 //! (docs/recording.md is the reference and must agree with this file).
 //!
-//! The tactile images use Foxglove's schemas (`foxglove.RawImage`,
-//! `foxglove.ImageAnnotations`) with the fields and types Foxglove publishes, so the
-//! images and the pose overlay open in Foxglove as they are. Everything else is a
+//! The tactile images, the pose overlay and the 3-D scene use Foxglove's schemas
+//! (`foxglove.RawImage`, `foxglove.ImageAnnotations`, `foxglove.FrameTransform`,
+//! `foxglove.SceneUpdate`), vendored verbatim from `@foxglove/schemas` 2.1.0 in
+//! `schemas/` (its README), so they open in Foxglove as they are. Everything else is a
 //! `reorient.*` schema written from the serde types of [`crate::runtime::stream`]; those
 //! schemas forbid unknown fields, so a field added to a record without its schema fails
 //! the schema tests instead of going unrecorded.
+//!
+//! This is the one definition of the channels: the MCAP recorder ([`super::writer`]) and
+//! the live server (`crate::live`) both declare them from here and fill them from
+//! [`super::encode::Encoder`].
 
 use serde_json::{Value, json};
 
@@ -30,13 +35,21 @@ pub enum Channel {
     Truth,
     Status,
     Stopped,
+    /// `foxglove.FrameTransform`s of the rig (world → gripper → pad → peg, pusher), in
+    /// metres and radians ([`super::scene`]).
+    Transforms,
+    /// `foxglove.SceneUpdate`s: the pad, jaws, peg, pusher, plan and target.
+    Scene,
     /// The device's own stamp of a frame (its wire sequence number and clock); written by
     /// `reorient scan --record` only, so it is not one of [`Channel::ALL`].
     Device,
 }
 
 impl Channel {
-    pub const ALL: [Channel; 10] = [
+    /// The channels of a loop's telemetry. A recording declares a channel when its first
+    /// message comes, so one with no data (`/tactile/raw` of a run without raw levels) is
+    /// not in the file.
+    pub const ALL: [Channel; 12] = [
         Channel::Frame,
         Channel::Bits,
         Channel::Raw,
@@ -47,6 +60,8 @@ impl Channel {
         Channel::Truth,
         Channel::Status,
         Channel::Stopped,
+        Channel::Transforms,
+        Channel::Scene,
     ];
 
     pub fn topic(self) -> &'static str {
@@ -61,6 +76,8 @@ impl Channel {
             Channel::Truth => "/world/truth",
             Channel::Status => "/status",
             Channel::Stopped => "/supervisor/stopped",
+            Channel::Transforms => "/tf",
+            Channel::Scene => "/scene",
             Channel::Device => "/tactile/device",
         }
     }
@@ -76,12 +93,13 @@ impl Channel {
             Channel::Truth => "reorient.Truth",
             Channel::Status => "reorient.Status",
             Channel::Stopped => "reorient.Stopped",
+            Channel::Transforms => "foxglove.FrameTransform",
+            Channel::Scene => "foxglove.SceneUpdate",
             Channel::Device => "reorient.DeviceStamp",
         }
     }
 
-    /// The channels a recording may hold besides [`Channel::ALL`] (which every recording
-    /// declares, and the reader requires).
+    /// The channels a recording may hold besides [`Channel::ALL`].
     pub const OPTIONAL: [Channel; 1] = [Channel::Device];
 
     /// The channel recorded on `topic` with schema `schema`, if it is one of ours.
@@ -96,9 +114,11 @@ impl Channel {
     pub fn schema(self) -> Value {
         let mut schema = match self {
             Channel::Frame => frame_schema(),
-            Channel::Bits | Channel::Raw => raw_image_schema(),
+            Channel::Bits | Channel::Raw => official(RAW_IMAGE),
             Channel::Pose => pose_schema(),
-            Channel::PoseOverlay => image_annotations_schema(),
+            Channel::PoseOverlay => official(IMAGE_ANNOTATIONS),
+            Channel::Transforms => official(FRAME_TRANSFORM),
+            Channel::Scene => official(SCENE_UPDATE),
             Channel::Cycle => cycle_schema(),
             Channel::Plan => plan_schema(),
             Channel::Truth => truth_schema(),
@@ -193,127 +213,16 @@ fn device_schema() -> Value {
     )
 }
 
-fn foxglove_time() -> Value {
-    json!({
-        "type": "object",
-        "title": "time",
-        "properties": {
-            "sec": {"type": "integer", "minimum": 0},
-            "nsec": {"type": "integer", "minimum": 0, "maximum": 999_999_999}
-        }
-    })
-}
+/// The official schemas, as `@foxglove/schemas` 2.1.0 publishes them (schemas/README.md).
+const RAW_IMAGE: &str = include_str!("schemas/foxglove.RawImage.json");
+const IMAGE_ANNOTATIONS: &str = include_str!("schemas/foxglove.ImageAnnotations.json");
+const FRAME_TRANSFORM: &str = include_str!("schemas/foxglove.FrameTransform.json");
+const SCENE_UPDATE: &str = include_str!("schemas/foxglove.SceneUpdate.json");
 
-/// Foxglove's `foxglove.RawImage`, field for field.
-fn raw_image_schema() -> Value {
-    json!({
-        "description": "A raw image",
-        "type": "object",
-        "properties": {
-            "timestamp": foxglove_time(),
-            "frame_id": {"type": "string"},
-            "width": {"type": "integer", "minimum": 0},
-            "height": {"type": "integer", "minimum": 0},
-            "encoding": {"type": "string"},
-            "step": {"type": "integer", "minimum": 0},
-            "data": {"type": "string", "contentEncoding": "base64"}
-        }
-    })
-}
-
-fn foxglove_point() -> Value {
-    json!({
-        "title": "foxglove.Point2",
-        "type": "object",
-        "properties": {"x": {"type": "number"}, "y": {"type": "number"}},
-        "required": ["x", "y"]
-    })
-}
-
-fn foxglove_color() -> Value {
-    json!({
-        "title": "foxglove.Color",
-        "type": "object",
-        "properties": {
-            "r": {"type": "number"}, "g": {"type": "number"},
-            "b": {"type": "number"}, "a": {"type": "number"}
-        },
-        "required": ["r", "g", "b", "a"]
-    })
-}
-
-fn foxglove_key_values() -> Value {
-    array(json!({
-        "title": "foxglove.KeyValuePair",
-        "type": "object",
-        "properties": {"key": {"type": "string"}, "value": {"type": "string"}},
-        "required": ["key", "value"]
-    }))
-}
-
-/// Foxglove's `foxglove.ImageAnnotations`, field for field.
-fn image_annotations_schema() -> Value {
-    let circle = json!({
-        "title": "foxglove.CircleAnnotation",
-        "type": "object",
-        "properties": {
-            "timestamp": foxglove_time(),
-            "position": foxglove_point(),
-            "diameter": number(),
-            "thickness": number(),
-            "fill_color": foxglove_color(),
-            "outline_color": foxglove_color(),
-            "metadata": foxglove_key_values()
-        },
-        "required": ["timestamp", "position", "diameter", "thickness", "fill_color",
-                     "outline_color", "metadata"]
-    });
-    let kinds: Vec<Value> = ["UNKNOWN", "POINTS", "LINE_LOOP", "LINE_STRIP", "LINE_LIST"]
-        .iter()
-        .enumerate()
-        .map(|(k, name)| json!({"title": name, "const": k}))
-        .collect();
-    let points = json!({
-        "title": "foxglove.PointsAnnotation",
-        "type": "object",
-        "properties": {
-            "timestamp": foxglove_time(),
-            "type": {"title": "foxglove.PointsAnnotationType", "oneOf": kinds},
-            "points": array(foxglove_point()),
-            "outline_color": foxglove_color(),
-            "outline_colors": array(foxglove_color()),
-            "fill_color": foxglove_color(),
-            "thickness": number(),
-            "metadata": foxglove_key_values()
-        },
-        "required": ["timestamp", "type", "points", "outline_color", "outline_colors",
-                     "fill_color", "thickness", "metadata"]
-    });
-    let text = json!({
-        "title": "foxglove.TextAnnotation",
-        "type": "object",
-        "properties": {
-            "timestamp": foxglove_time(),
-            "position": foxglove_point(),
-            "text": string(),
-            "font_size": number(),
-            "text_color": foxglove_color(),
-            "background_color": foxglove_color(),
-            "metadata": foxglove_key_values()
-        },
-        "required": ["timestamp", "position", "text", "font_size", "text_color",
-                     "background_color", "metadata"]
-    });
-    json!({
-        "description": "Array of annotations for a 2D image",
-        "type": "object",
-        "properties": {
-            "circles": array(circle),
-            "points": array(points),
-            "texts": array(text)
-        },
-        "required": ["circles", "points", "texts"]
-    })
+/// A vendored schema. They are files of this crate, checked to parse by the tests, so a
+/// failure here is a broken build, not bad input.
+fn official(text: &str) -> Value {
+    serde_json::from_str(text).expect("a vendored Foxglove schema is valid JSON")
 }
 
 fn pose_schema() -> Value {
@@ -570,6 +479,21 @@ mod tests {
             assert_eq!(c.schema()["title"], c.schema_name());
         }
         assert_eq!(Channel::of("/tactile/bits", "sensor_msgs/Image"), None);
+    }
+
+    #[test]
+    fn the_vendored_schemas_parse_and_name_their_channel() {
+        for c in [
+            Channel::Bits,
+            Channel::PoseOverlay,
+            Channel::Transforms,
+            Channel::Scene,
+        ] {
+            let s = c.schema();
+            assert_eq!(s["title"], c.schema_name());
+            assert_eq!(s["type"], "object");
+            assert!(s["required"].as_array().is_some_and(|r| !r.is_empty()));
+        }
     }
 
     #[test]

@@ -5,7 +5,16 @@
 //! for a taxel in contact, so it shows as an image) and its raw levels on `/tactile/raw`
 //! (mono8) when the device sent them. The three share the log time and the MCAP sequence
 //! number (the frame's `seq`, modulo 2³²), which is how the reader puts them together.
-//! A pose record also draws its overlay on `/tactile/pose_overlay`.
+//! A pose record also draws its overlay on `/tactile/pose_overlay`, and the truth, cycle,
+//! plan and status records build the 3-D scene on `/tf` and `/scene` ([`super::scene`]).
+//!
+//! [`Encoder`] is the one encoding of the stream: the MCAP writer and the live server both
+//! call [`Encoder::encode`], so a live client receives the recording's messages byte for
+//! byte. It numbers each channel's messages and puts the log times on the clock chosen
+//! ([`LogClock`]): the loop's own (deterministic: the same records give the same bytes) or
+//! the wall clock (the default of the command line, so Foxglove's timeline shows when the
+//! run happened). Either way the records' own `t` stay on the loop's clock, and every
+//! `timestamp` of a `foxglove.*` message is its log time.
 
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;
@@ -14,6 +23,7 @@ use serde_json::{Value, json};
 
 use super::channels::Channel;
 use super::overlay::pose_overlay;
+use super::scene::SceneBuilder;
 use crate::runtime::Telemetry;
 use crate::runtime::stream::FrameRecord;
 
@@ -24,9 +34,9 @@ pub const PAD_FRAME_ID: &str = "pad";
 #[derive(Debug, Clone, PartialEq)]
 pub struct Encoded {
     pub channel: Channel,
-    /// The MCAP sequence number when it ties messages together (a frame's parts); the
-    /// writer numbers the others per channel.
-    pub sequence: Option<u32>,
+    /// The MCAP sequence number: a frame's `seq` (mod 2³²) on its parts, which it ties
+    /// together; the message's number on its channel otherwise.
+    pub sequence: u32,
     pub log_time_ns: u64,
     pub data: Vec<u8>,
 }
@@ -87,9 +97,8 @@ pub fn log_time_ns(t: f64) -> u64 {
     }
 }
 
-/// A record's time as Foxglove's `{sec, nsec}`.
-pub fn foxglove_time(t: f64) -> Value {
-    let ns = log_time_ns(t);
+/// A log time (ns) as Foxglove's `{sec, nsec}`.
+pub fn foxglove_time(ns: u64) -> Value {
     json!({"sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000})
 }
 
@@ -97,33 +106,109 @@ fn to_json<T: Serialize>(value: &T) -> Result<Vec<u8>, String> {
     serde_json::to_vec(value).map_err(|e| e.to_string())
 }
 
-/// The messages of one record.
-pub fn encode(record: &Telemetry) -> Result<Vec<Encoded>, String> {
-    let log_time_ns = log_time_ns(record.time());
-    let one = |channel: Channel, data: Vec<u8>| {
-        vec![Encoded {
-            channel,
-            sequence: None,
-            log_time_ns,
-            data,
-        }]
-    };
-    Ok(match record {
-        Telemetry::Frame(frame) => encode_frame(frame, log_time_ns)?,
-        Telemetry::Pose(pose) => {
-            let mut out = one(Channel::Pose, to_json(pose)?);
-            out.extend(one(Channel::PoseOverlay, to_json(&pose_overlay(pose))?));
-            out
-        }
-        Telemetry::Cycle(r) => one(Channel::Cycle, to_json(r)?),
-        Telemetry::Plan(r) => one(Channel::Plan, to_json(r)?),
-        Telemetry::Truth(r) => one(Channel::Truth, to_json(r)?),
-        Telemetry::Status(r) => one(Channel::Status, to_json(r)?),
-        Telemetry::Stopped(r) => one(Channel::Stopped, to_json(r)?),
-    })
+/// The clock of the log times.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LogClock {
+    /// The loop's clock: log time = the record's `t`.
+    #[default]
+    Loop,
+    /// The wall clock: log time = `epoch_ns` (ns since the Unix epoch at the loop's
+    /// t = 0) + the record's `t`. A lockstep run's loop time runs ahead of the wall, so
+    /// its log times do too: their spacing is the loop's.
+    Wall { epoch_ns: u64 },
 }
 
-fn encode_frame(frame: &FrameRecord, log_time_ns: u64) -> Result<Vec<Encoded>, String> {
+impl LogClock {
+    /// The wall clock with the loop's t = 0 now.
+    pub fn wall_now() -> Self {
+        let epoch_ns = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX));
+        LogClock::Wall { epoch_ns }
+    }
+}
+
+/// Telemetry records to channel messages: the recorder's and the live server's encoding.
+#[derive(Debug, Clone, Default)]
+pub struct Encoder {
+    clock: LogClock,
+    sequences: std::collections::BTreeMap<Channel, u32>,
+    scene: SceneBuilder,
+}
+
+impl Encoder {
+    pub fn new(clock: LogClock) -> Self {
+        Self {
+            clock,
+            ..Self::default()
+        }
+    }
+
+    /// The log time (ns) of loop time `t` (s); times before the clock's 0 are clamped to
+    /// 0, which MCAP cannot go below (the record's own `t` keeps the exact value).
+    pub fn log_time_ns(&self, t: f64) -> u64 {
+        match self.clock {
+            LogClock::Loop => log_time_ns(t),
+            LogClock::Wall { epoch_ns } => {
+                let t_ns = if t.is_finite() {
+                    (t * 1e9).round() as i128
+                } else {
+                    0
+                };
+                (i128::from(epoch_ns) + t_ns).clamp(0, i128::from(u64::MAX)) as u64
+            }
+        }
+    }
+
+    /// The messages of one record, numbered.
+    pub fn encode(&mut self, record: &Telemetry) -> Result<Vec<Encoded>, String> {
+        let log_time_ns = self.log_time_ns(record.time());
+        let stamp = foxglove_time(log_time_ns);
+        let mut parts: Vec<(Channel, Option<u32>, Vec<u8>)> = match record {
+            Telemetry::Frame(frame) => encode_frame(frame, log_time_ns)?,
+            Telemetry::Pose(pose) => vec![
+                (Channel::Pose, None, to_json(pose)?),
+                (
+                    Channel::PoseOverlay,
+                    None,
+                    to_json(&pose_overlay(pose, &stamp))?,
+                ),
+            ],
+            Telemetry::Cycle(r) => vec![(Channel::Cycle, None, to_json(r)?)],
+            Telemetry::Plan(r) => vec![(Channel::Plan, None, to_json(r)?)],
+            Telemetry::Truth(r) => vec![(Channel::Truth, None, to_json(r)?)],
+            Telemetry::Status(r) => vec![(Channel::Status, None, to_json(r)?)],
+            Telemetry::Stopped(r) => vec![(Channel::Stopped, None, to_json(r)?)],
+        };
+        for (channel, value) in self.scene.messages(record, &stamp) {
+            parts.push((channel, None, to_json(&value)?));
+        }
+        Ok(parts
+            .into_iter()
+            .map(|(channel, tied, data)| {
+                let counter = self.sequences.entry(channel).or_insert(0);
+                let sequence = tied.unwrap_or(*counter);
+                *counter = counter.wrapping_add(1);
+                Encoded {
+                    channel,
+                    sequence,
+                    log_time_ns,
+                    data,
+                }
+            })
+            .collect())
+    }
+}
+
+/// The messages of one record, on the loop's clock, numbered from 0 on each channel (a
+/// fresh [`Encoder`]).
+pub fn encode(record: &Telemetry) -> Result<Vec<Encoded>, String> {
+    Encoder::new(LogClock::Loop).encode(record)
+}
+
+type Part = (Channel, Option<u32>, Vec<u8>);
+
+fn encode_frame(frame: &FrameRecord, log_time_ns: u64) -> Result<Vec<Part>, String> {
     let taxels = usize::from(frame.rows) * usize::from(frame.cols);
     if frame.bits.len() != taxels || frame.raw.as_ref().is_some_and(|r| r.len() != taxels) {
         return Err(format!(
@@ -161,26 +246,11 @@ fn encode_frame(frame: &FrameRecord, log_time_ns: u64) -> Result<Vec<Encoded>, S
         .map(|&b| if b != 0 { 255 } else { 0 })
         .collect();
     let mut out = vec![
-        Encoded {
-            channel: Channel::Frame,
-            sequence,
-            log_time_ns,
-            data: to_json(&stamp)?,
-        },
-        Encoded {
-            channel: Channel::Bits,
-            sequence,
-            log_time_ns,
-            data: to_json(&image(&bits))?,
-        },
+        (Channel::Frame, sequence, to_json(&stamp)?),
+        (Channel::Bits, sequence, to_json(&image(&bits))?),
     ];
     if let Some(raw) = &frame.raw {
-        out.push(Encoded {
-            channel: Channel::Raw,
-            sequence,
-            log_time_ns,
-            data: to_json(&image(raw))?,
-        });
+        out.push((Channel::Raw, sequence, to_json(&image(raw))?));
     }
     Ok(out)
 }
@@ -231,7 +301,13 @@ pub fn decode_record(channel: Channel, data: &[u8]) -> Result<Option<Telemetry>,
         Channel::Truth => Telemetry::Truth(parse(data)?),
         Channel::Status => Telemetry::Status(parse(data)?),
         Channel::Stopped => Telemetry::Stopped(parse(data)?),
-        Channel::Frame | Channel::Bits | Channel::Raw | Channel::PoseOverlay | Channel::Device => {
+        Channel::Frame
+        | Channel::Bits
+        | Channel::Raw
+        | Channel::PoseOverlay
+        | Channel::Transforms
+        | Channel::Scene
+        | Channel::Device => {
             return Ok(None);
         }
     }))
@@ -260,7 +336,7 @@ mod tests {
         assert_eq!(channels, [Channel::Frame, Channel::Bits, Channel::Raw]);
         assert!(
             out.iter()
-                .all(|e| e.sequence == Some(7) && e.log_time_ns == 250_000_000)
+                .all(|e| e.sequence == 7 && e.log_time_ns == 250_000_000)
         );
         for e in &out {
             let value: Value = serde_json::from_slice(&e.data).unwrap();
@@ -304,7 +380,13 @@ mod tests {
             }),
         ];
         for record in records {
-            let [e] = encode(&record).unwrap().try_into().unwrap();
+            let mut messages = encode(&record).unwrap().into_iter();
+            let e = messages.next().unwrap();
+            // A status record re-sends the scene too; those conform to theirs.
+            for scene in messages {
+                let value: Value = serde_json::from_slice(&scene.data).unwrap();
+                assert_eq!(conforms(&value, &scene.channel.schema()), Ok(()), "{value}");
+            }
             let value: Value = serde_json::from_slice(&e.data).unwrap();
             assert_eq!(conforms(&value, &e.channel.schema()), Ok(()), "{value}");
             assert_eq!(decode_record(e.channel, &e.data).unwrap(), Some(record));

@@ -1,10 +1,11 @@
 //! Recording and replay: telemetry sessions in MCAP (docs/recording.md).
 //!
-//! - [`channels`]: the topics, schema names and JSON schemas (Foxglove's `RawImage` and
-//!   `ImageAnnotations` for the tactile images and the pose overlay, `reorient.*` for the
-//!   rest);
+//! - [`channels`]: the topics, schema names and JSON schemas (Foxglove's official
+//!   `RawImage`, `ImageAnnotations`, `FrameTransform` and `SceneUpdate`, vendored in
+//!   `schemas/`, for the tactile images, the pose overlay and the 3-D scene; `reorient.*`
+//!   for the rest), shared by the recording and the live server;
 //! - [`encode`]: telemetry records to channel messages and back; [`overlay`] draws the
-//!   pose on the image;
+//!   pose on the image; [`scene`] builds the rig's transforms and scene in SI units;
 //! - [`writer`]: the MCAP writer, chunked for crash safety; [`recorder`] runs it on its
 //!   own thread from a telemetry subscription;
 //! - [`metadata`]: the session's metadata records (config, calibration);
@@ -22,9 +23,11 @@ pub mod reader;
 pub mod recorder;
 pub mod reprocess;
 pub mod scan;
+pub mod scene;
 pub mod writer;
 
 pub use channels::Channel;
+pub use encode::{Encoder, LogClock};
 pub use metadata::Metadata;
 pub use reader::{ChannelInfo, Session, Truncation, read_session, read_session_bytes};
 pub use recorder::{Recorder, RecorderHandle};

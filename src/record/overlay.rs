@@ -8,7 +8,6 @@
 
 use serde_json::{Value, json};
 
-use super::encode::foxglove_time;
 use crate::runtime::stream::{LineRecord, PoseRecord};
 use crate::tactile::{PAD_PITCH_MM, PAD_TAXELS};
 
@@ -26,9 +25,15 @@ fn px(x_mm: f64, y_mm: f64) -> Value {
     json!({"x": x_mm / PAD_PITCH_MM, "y": y_mm / PAD_PITCH_MM})
 }
 
-fn points_annotation(t: f64, kind: u8, points: Vec<Value>, rgb: Value, thickness: f64) -> Value {
+fn points_annotation(
+    stamp: &Value,
+    kind: u8,
+    points: Vec<Value>,
+    rgb: Value,
+    thickness: f64,
+) -> Value {
     json!({
-        "timestamp": foxglove_time(t),
+        "timestamp": stamp,
         "type": kind,
         "points": points,
         "outline_color": rgb,
@@ -41,8 +46,9 @@ fn points_annotation(t: f64, kind: u8, points: Vec<Value>, rgb: Value, thickness
 
 /// The annotations of one pose record: the centre of pressure (a point), the fused axis
 /// (a line through it), the Hough lines clipped to the pad, and a label with the source
-/// and confidence (or why the frame gave no pose).
-pub fn pose_overlay(record: &PoseRecord) -> Value {
+/// and confidence (or why the frame gave no pose). `stamp` (a Foxglove `time`) is the
+/// message's log time, the same as the frame's images, so Foxglove pairs them.
+pub fn pose_overlay(record: &PoseRecord, stamp: &Value) -> Value {
     let mut points = Vec::new();
     let label = match &record.pose {
         Some(pose) => {
@@ -50,7 +56,7 @@ pub fn pose_overlay(record: &PoseRecord) -> Value {
             let half = AXIS_HALF_PX * PAD_PITCH_MM;
             let (dx, dy) = (half * pose.angle_rad.cos(), half * pose.angle_rad.sin());
             points.push(points_annotation(
-                record.t,
+                stamp,
                 LINE_LIST,
                 vec![px(cx - dx, cy - dy), px(cx + dx, cy + dy)],
                 color(0.2, 0.8, 1.0),
@@ -64,7 +70,7 @@ pub fn pose_overlay(record: &PoseRecord) -> Value {
                 .collect();
             if !edges.is_empty() {
                 points.push(points_annotation(
-                    record.t,
+                    stamp,
                     LINE_LIST,
                     edges,
                     color(1.0, 0.8, 0.0),
@@ -72,7 +78,7 @@ pub fn pose_overlay(record: &PoseRecord) -> Value {
                 ));
             }
             points.push(points_annotation(
-                record.t,
+                stamp,
                 POINTS,
                 vec![px(cx, cy)],
                 color(1.0, 0.1, 0.1),
@@ -83,10 +89,11 @@ pub fn pose_overlay(record: &PoseRecord) -> Value {
         None => record.no_pose.clone().unwrap_or_else(|| "no pose".into()),
     };
     json!({
+        "timestamp": stamp,
         "circles": [],
         "points": points,
         "texts": [{
-            "timestamp": foxglove_time(record.t),
+            "timestamp": stamp,
             "position": {"x": 1.0, "y": 3.0},
             "text": label,
             "font_size": 3.0,
@@ -94,6 +101,7 @@ pub fn pose_overlay(record: &PoseRecord) -> Value {
             "background_color": {"r": 0.0, "g": 0.0, "b": 0.0, "a": 0.5},
             "metadata": [],
         }],
+        "metadata": [{"key": "seq", "value": record.seq.to_string()}],
     })
 }
 
@@ -157,7 +165,7 @@ mod tests {
             rho_mm: 10.0,
             theta_rad: std::f64::consts::FRAC_PI_2,
         };
-        let overlay = pose_overlay(&record(vec![side]));
+        let overlay = pose_overlay(&record(vec![side]), &json!({"sec": 1, "nsec": 250_000_000}));
         assert_eq!(
             conforms(&overlay, &Channel::PoseOverlay.schema()),
             Ok(()),

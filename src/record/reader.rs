@@ -18,7 +18,7 @@ use serde::Serialize;
 use super::RecordingError;
 use super::channels::Channel;
 use super::encode::{DeviceStamp, FrameStamp, decode_image, decode_record};
-use super::metadata::Metadata;
+use super::metadata::{Metadata, REORIENT_RECORD};
 use crate::runtime::Telemetry;
 use crate::runtime::stream::FrameRecord;
 
@@ -287,7 +287,13 @@ fn assemble(
             messages: scan.messages.iter().filter(|m| m.channel_id == id).count() as u64,
         });
     }
-    if ours.is_empty() {
+    // Channels are declared with their first message: a session of ours that recorded
+    // nothing (its header's profile and its program record, but no channel) is empty,
+    // not foreign.
+    let empty_session = scan.channels.is_empty()
+        && scan.profile == super::writer::PROFILE
+        && scan.metadata.get(REORIENT_RECORD).is_some();
+    if ours.is_empty() && !empty_session {
         if let Some(t) = &truncation
             && scan.channels.is_empty()
         {
@@ -305,10 +311,11 @@ fn assemble(
                 .collect(),
         });
     }
-    if let Some(missing) = Channel::ALL
-        .into_iter()
-        .find(|c| !ours.values().any(|o| o == c))
-    {
+    // Channels are declared with their first message, so any may be absent; but a
+    // frame's pixels are on /tactile/bits, so frames without it are a broken file.
+    let has = |c: Channel| ours.values().any(|o| *o == c);
+    if has(Channel::Frame) && !has(Channel::Bits) {
+        let missing = Channel::Bits;
         return Err(RecordingError::MissingChannel {
             path: name.to_owned(),
             topic: missing.topic().to_owned(),

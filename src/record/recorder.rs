@@ -43,6 +43,12 @@ impl Recorder {
         })
     }
 
+    /// Put the recording's log times on `clock` (the loop's by default).
+    pub fn with_log_clock(mut self, clock: super::encode::LogClock) -> Self {
+        self.writer.set_log_clock(clock);
+        self
+    }
+
     /// Write everything `subscriber` receives, on a new thread.
     pub fn spawn(
         self,

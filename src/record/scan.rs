@@ -2,8 +2,8 @@
 //! `replay:FILE` scanner backend reads back (docs/fixtures.md; the channel and the
 //! metadata record are in docs/recording.md).
 //!
-//! A scanner recording is an ordinary session (every channel of [`Channel::ALL`]
-//! declared, frames on `/tactile/frame`, `/tactile/bits` and, in raw mode,
+//! A scanner recording is an ordinary session (the channels of [`Channel::ALL`] it has
+//! data for declared, frames on `/tactile/frame`, `/tactile/bits` and, in raw mode,
 //! `/tactile/raw`, each at `t` = the frame's host time) plus what a loop's telemetry does
 //! not carry: the device's Hello as the metadata record [`DEVICE_RECORD`], and each
 //! frame's device stamp (wire sequence number, device clock) on the optional channel
@@ -76,6 +76,12 @@ impl ScanRecorder {
         Ok(Self {
             writer: SessionWriter::create_with(path, force, &metadata, &[Channel::Device])?,
         })
+    }
+
+    /// Put the recording's log times on `clock` (the loop's by default).
+    pub fn with_log_clock(mut self, clock: super::encode::LogClock) -> Self {
+        self.writer.set_log_clock(clock);
+        self
     }
 
     /// Append `frame`.

@@ -6,12 +6,14 @@
 //! after at most [`CHUNK_BYTES`] of messages or [`CHUNK_SECONDS`] of recorded time, always
 //! between two records. A recording cut off by a crash or a kill therefore ends in a whole
 //! number of chunks plus at most one partial chunk, which the reader drops: it loses at
-//! most the last second or so, and never half a frame. The schemas and channels are
-//! written and flushed in the first chunk when the file is created.
+//! most the last second or so, and never half a frame. A channel and its schema are
+//! declared in the chunk of the channel's first message, so a channel with no data is not
+//! in the file and a whole chunk never refers to a channel declared after it.
 //!
 //! Chunk boundaries depend on the records only (their times and sizes), never on the wall
-//! clock, and nothing in the file comes from the wall clock, so the same records give the
-//! same bytes.
+//! clock. With [`LogClock::Loop`] (the library's default) nothing in the file comes from
+//! the wall clock, so the same records give the same bytes; the command line records on
+//! [`LogClock::Wall`].
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -24,7 +26,7 @@ use serde::Serialize;
 
 use super::RecordingError;
 use super::channels::{Channel, MESSAGE_ENCODING, SCHEMA_ENCODING};
-use super::encode::{DeviceStamp, encode, log_time_ns};
+use super::encode::{DeviceStamp, Encoder, LogClock};
 use super::metadata::{Metadata, RECORDER_RECORD, REORIENT_RECORD};
 use crate::runtime::Telemetry;
 use crate::runtime::stream::FrameRecord;
@@ -55,8 +57,10 @@ pub struct RecordingSummary {
 /// Writes one session.
 pub struct SessionWriter<W: Write + Seek> {
     mcap: mcap::Writer<W>,
+    /// The channels this recording may hold, and the MCAP id of those declared so far.
+    allowed: Vec<Channel>,
     ids: BTreeMap<Channel, u16>,
-    sequences: BTreeMap<Channel, u32>,
+    encoder: Encoder,
     /// Bytes of messages in the open chunk, and the time of its first record.
     pending_bytes: usize,
     chunk_opened_at: Option<f64>,
@@ -125,27 +129,12 @@ impl<W: Write + Seek> SessionWriter<W> {
             .chunk_size(None)
             .disable_seeking(true);
         let fail = mcap_error(what);
-        let mut mcap = options.create(out).map_err(&fail)?;
-        let mut ids = BTreeMap::new();
-        for &channel in Channel::ALL.iter().chain(extra) {
-            let schema = serde_json::to_vec(&channel.schema()).map_err(|e| fail_text(what, e))?;
-            let schema_id = mcap
-                .add_schema(channel.schema_name(), SCHEMA_ENCODING, &schema)
-                .map_err(&fail)?;
-            let id = mcap
-                .add_channel(
-                    schema_id,
-                    channel.topic(),
-                    MESSAGE_ENCODING,
-                    &BTreeMap::new(),
-                )
-                .map_err(&fail)?;
-            ids.insert(channel, id);
-        }
+        let mcap = options.create(out).map_err(&fail)?;
         let mut writer = Self {
             mcap,
-            ids,
-            sequences: BTreeMap::new(),
+            allowed: Channel::ALL.iter().chain(extra).copied().collect(),
+            ids: BTreeMap::new(),
+            encoder: Encoder::new(LogClock::Loop),
             pending_bytes: 0,
             chunk_opened_at: None,
             summary: RecordingSummary::default(),
@@ -159,6 +148,44 @@ impl<W: Write + Seek> SessionWriter<W> {
         writer.mcap.flush().map_err(&fail)?;
         writer.summary.chunks = 1;
         Ok(writer)
+    }
+
+    /// Put the log times on `clock` (before the first record).
+    pub fn set_log_clock(&mut self, clock: LogClock) {
+        self.encoder = Encoder::new(clock);
+    }
+
+    /// The MCAP id of `channel`, declaring it (and its schema) on first use.
+    fn channel_id(&mut self, channel: Channel) -> Result<u16, RecordingError> {
+        if let Some(&id) = self.ids.get(&channel) {
+            return Ok(id);
+        }
+        if !self.allowed.contains(&channel) {
+            return Err(RecordingError::Encode {
+                path: self.what.clone(),
+                reason: format!(
+                    "the recording was created without the {} channel",
+                    channel.topic()
+                ),
+            });
+        }
+        let fail = mcap_error(&self.what);
+        let schema = serde_json::to_vec(&channel.schema()).map_err(|e| fail_text(&self.what, e))?;
+        let schema_id = self
+            .mcap
+            .add_schema(channel.schema_name(), SCHEMA_ENCODING, &schema)
+            .map_err(&fail)?;
+        let id = self
+            .mcap
+            .add_channel(
+                schema_id,
+                channel.topic(),
+                MESSAGE_ENCODING,
+                &BTreeMap::new(),
+            )
+            .map_err(&fail)?;
+        self.ids.insert(channel, id);
+        Ok(id)
     }
 
     fn write_metadata(
@@ -177,18 +204,18 @@ impl<W: Write + Seek> SessionWriter<W> {
     /// Append one record; closes the chunk when it is full or old enough.
     pub fn write(&mut self, record: &Telemetry) -> Result<(), RecordingError> {
         let t = record.time();
-        let messages = encode(record).map_err(|e| RecordingError::Encode {
-            path: self.what.clone(),
-            reason: e,
-        })?;
+        let messages = self
+            .encoder
+            .encode(record)
+            .map_err(|e| RecordingError::Encode {
+                path: self.what.clone(),
+                reason: e,
+            })?;
         for message in messages {
-            let channel_id = self.ids[&message.channel];
-            let counter = self.sequences.entry(message.channel).or_insert(0);
-            let sequence = message.sequence.unwrap_or(*counter);
-            *counter = counter.wrapping_add(1);
+            let channel_id = self.channel_id(message.channel)?;
             let header = MessageHeader {
                 channel_id,
-                sequence,
+                sequence: message.sequence,
                 log_time: message.log_time_ns,
                 publish_time: message.log_time_ns,
             };
@@ -215,12 +242,7 @@ impl<W: Write + Seek> SessionWriter<W> {
     /// with [`Channel::Device`]. The stamp goes first so that the chunk, which may close
     /// after the record, never separates it from its frame.
     pub fn write_scan_frame(&mut self, frame: &Frame) -> Result<(), RecordingError> {
-        let Some(&channel_id) = self.ids.get(&Channel::Device) else {
-            return Err(RecordingError::Encode {
-                path: self.what.clone(),
-                reason: "the recording was created without the /tactile/device channel".into(),
-            });
-        };
+        let channel_id = self.channel_id(Channel::Device)?;
         let stamp = DeviceStamp {
             t: frame.host_time_s,
             seq: frame.seq,
@@ -231,7 +253,7 @@ impl<W: Write + Seek> SessionWriter<W> {
             path: self.what.clone(),
             reason: e.to_string(),
         })?;
-        let log_time = log_time_ns(frame.host_time_s);
+        let log_time = self.encoder.log_time_ns(frame.host_time_s);
         let header = MessageHeader {
             channel_id,
             sequence: frame.seq as u32,

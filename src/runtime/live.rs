@@ -49,6 +49,11 @@ impl LiveHandle {
         self.commands.send(command).is_ok()
     }
 
+    /// A sender of commands to the loop, for another thread (the live server's clients).
+    pub fn command_sender(&self) -> Sender<LoopCommand> {
+        self.commands.clone()
+    }
+
     /// Commands the loop refused, with the reason (a gain that is not finite, a target
     /// off the pad...), oldest first.
     pub fn refusals(&self) -> Vec<String> {
