@@ -130,6 +130,16 @@ fn recorded(path: &Path) -> BTreeMap<String, (u64, u64, Value)> {
     out
 }
 
+/// `v` with every number as an f64.
+fn as_f64s(v: &Value) -> Value {
+    match v {
+        Value::Number(n) => serde_json::json!(n.as_f64()),
+        Value::Array(a) => Value::Array(a.iter().map(as_f64s).collect()),
+        Value::Object(m) => Value::Object(m.iter().map(|(k, x)| (k.clone(), as_f64s(x))).collect()),
+        other => other.clone(),
+    }
+}
+
 #[test]
 fn a_live_client_receives_every_message_of_the_recording() {
     if !ready_or_skip() {
@@ -168,7 +178,8 @@ fn a_live_client_receives_every_message_of_the_recording() {
         if n > 0 {
             let got = &doc["first"][topic];
             assert_eq!(got["log_time_ns"], first_ns.to_string(), "{topic}");
-            assert_eq!(got["message"], first, "{topic}");
+            // JavaScript writes 0.0 as 0: compare the numbers as numbers.
+            assert_eq!(as_f64s(&got["message"]), as_f64s(&first), "{topic}");
         }
     }
     assert!(total > 1000, "{total} messages");
