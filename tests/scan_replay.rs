@@ -348,7 +348,8 @@ fn bad_recordings_are_refused_at_configure() {
     let cut = dir.path().join("cut.mcap");
     capture(&cut, 20, 100);
     let bytes = std::fs::read(&cut).unwrap();
-    let frames_chunk = mcap_chunk_offsets(&bytes)[1];
+    // Channels are declared with their first message: the frames' chunk is the first.
+    let frames_chunk = mcap_chunk_offsets(&bytes)[0];
     std::fs::write(&cut, &bytes[..frames_chunk + 100]).unwrap();
     let err = refused(&cut);
     assert!(err.to_string().contains("no frames"), "{err}");
