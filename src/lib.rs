@@ -58,6 +58,7 @@ pub mod arm;
 pub mod control;
 pub mod estimate;
 pub mod geometry;
+pub mod live;
 pub mod mechanics;
 pub mod plan;
 pub mod plant;
