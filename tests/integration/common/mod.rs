@@ -26,12 +26,6 @@ impl CliArgs for &String {
     }
 }
 
-impl CliArgs for String {
-    fn to_args(&self) -> Vec<String> {
-        self.as_str().to_args()
-    }
-}
-
 impl CliArgs for &[&str] {
     fn to_args(&self) -> Vec<String> {
         self.iter().map(|a| (*a).to_owned()).collect()
