@@ -102,7 +102,8 @@ pub fn spawn(sim: PegSim, pace: Pace, after_stop: AfterStop) -> Result<LiveHandl
     })
 }
 
-/// How long an idle, stopped loop waits for a command before looking again.
+/// How long a stopped loop that is not paced waits for a command between monitoring
+/// periods.
 const IDLE_POLL: Duration = Duration::from_millis(50);
 
 fn run_loop(
@@ -119,8 +120,17 @@ fn run_loop(
                 return sim.summary();
             }
             let final_stop = reason == StopReason::EmergencyStop;
-            // Stopped: wait for a command that starts again (or ends the thread).
-            match inbox.recv_timeout(IDLE_POLL) {
+            // Stopped: the sensors and the telemetry go on, one monitoring period at the
+            // run's pace, until a command starts again (or ends the thread).
+            let wait = match pace {
+                Pace::RealTime { speed } => {
+                    let (wall0, sim0) = started;
+                    let due = (sim.now() + sim.control_dt() - sim0) / speed;
+                    Duration::from_secs_f64(due.max(0.0)).saturating_sub(wall0.elapsed())
+                }
+                Pace::AsFastAsPossible => IDLE_POLL,
+            };
+            match inbox.recv_timeout(wait) {
                 Ok(LoopCommand::Quit) | Err(RecvTimeoutError::Disconnected) => {
                     return sim.summary();
                 }
@@ -130,7 +140,7 @@ fn run_loop(
                     started = (Instant::now(), sim.now());
                 }
                 Ok(command) => obey(&mut sim, command, refused),
-                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Timeout) => sim.monitor(),
             }
             continue;
         }

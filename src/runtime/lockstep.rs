@@ -139,6 +139,11 @@ impl PegSim {
         self.clock.now_s()
     }
 
+    /// The control period (s).
+    pub fn control_dt(&self) -> f64 {
+        self.config.control_dt
+    }
+
     /// The peg's true pose.
     pub fn pose(&self) -> Pose {
         self.world.pose
@@ -193,21 +198,43 @@ impl PegSim {
 
     /// One control period; the reason to stop, if any.
     pub fn cycle(&mut self) -> Option<StopReason> {
-        if let Some(reason) = self.supervisor.stopped() {
-            return Some(reason.clone());
+        if let Some(reason) = self.supervisor.stopped().cloned() {
+            // A stop by the operator's command (an emergency stop, a quit) is published
+            // here, on the first cycle after it: observers see every stop.
+            self.publish_stop_once(&reason);
+            return Some(reason);
         }
         let reason = self.control_period();
         self.publish_truth_and_status();
-        if let Some(reason) = &reason
-            && !self.stop_published
-        {
+        if let Some(reason) = &reason {
+            self.publish_stop_once(reason);
+        }
+        reason
+    }
+
+    fn publish_stop_once(&mut self, reason: &StopReason) {
+        if !self.stop_published {
             self.stop_published = true;
             self.telemetry.publish(&Telemetry::Stopped(StoppedRecord {
                 t: self.now(),
                 reason: reason.clone(),
             }));
         }
-        reason
+    }
+
+    /// One control period while stopped: the scanner, the pose estimator and the
+    /// telemetry go on (frames, poses, truth, status), the arm stays held and the world
+    /// runs with it held, so that every view, the threshold, the hold test and a recording
+    /// keep working after a stop (the loop never goes dead).
+    pub fn monitor(&mut self) {
+        // A sensor that fails while stopped changes nothing of the stop; the status
+        // record says the scanner's state.
+        let _ = self.observe();
+        self.stop_axes();
+        let dt = self.config.control_dt;
+        // The world cannot fail with the arm held and the peg not pushed.
+        let _ = self.physics(dt, true);
+        self.publish_truth_and_status();
     }
 
     fn control_period(&mut self) -> Option<StopReason> {

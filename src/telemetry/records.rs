@@ -128,8 +128,9 @@ pub struct PoseSummary {
     pub lines: Vec<LineRecord>,
     /// The chosen footprint's two long sides and its seen ends, when edges gave one: the
     /// edge lines of the estimate in use (the Hough pairing runs only when the model fit
-    /// from the moments fails, so `lines` is often empty).
-    #[serde(default)]
+    /// from the moments fails, so `lines` is often empty). Left out when empty, so that a
+    /// recording made before the field existed reprocesses with it "not compared".
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub footprint_lines: Vec<LineRecord>,
 }
 

@@ -191,7 +191,7 @@ fn a_recording_process_killed_mid_write_leaves_a_readable_file() {
     let mut child = Command::new(std::env::current_exe().unwrap())
         .args([
             "--exact",
-            "recording_child",
+            "recording::recording_child",
             "--nocapture",
             "--test-threads=1",
         ])
