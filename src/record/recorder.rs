@@ -4,7 +4,8 @@
 //!
 //! ```no_run
 //! # use reorient::record::{Metadata, Recorder};
-//! # use reorient::runtime::lockstep::{PegSim, Scenario};
+//! # use reorient::runtime::lockstep::PegSim;
+//! # use reorient::runtime::scenario::Scenario;
 //! let mut sim = PegSim::new(Scenario::default()).unwrap();
 //! let recorder = Recorder::create("run.mcap", false, &Metadata::new()).unwrap();
 //! let handle = recorder.spawn(sim.telemetry.subscribe(4096)).unwrap();
