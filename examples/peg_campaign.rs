@@ -1,86 +1,98 @@
-//! The in-grasp campaign of issue 8: seeded targets (`runtime::targets::seeded_target`),
-//! the tactile loop with noise and creep on (`SimConfig::default()`), each strategy on the
-//! same targets; prints one line per run and a table per strategy (docs/runtime.md).
+//! The in-grasp campaign of issue 16: targets drawn with no filter (`plan::targets`: the
+//! rotation uniform in ±30°, the centre uniform within 5 mm of the start), the tactile loop
+//! with the array model's default noise and creep (`SimConfig::default()`), the default
+//! sequencer (multi-push, a pusher at each end). For each seed: whether the planner calls
+//! the target reachable from the true start (robust plan), and how the run ended. Prints
+//! one line per run, every miss with its reason, and the table of docs/runtime.md.
 //!
-//! `cargo run --release --example peg_campaign -- [TARGETS] [FIRST_SEED]`
+//! `cargo run --release --example peg_campaign -- [TARGETS] [FIRST_SEED]` (200 from 1)
 
-use reorient::plan::Strategy;
+use reorient::plan::sequencer::multi_push_plan;
 use reorient::runtime::lockstep::PegSim;
-use reorient::runtime::scenario::seeded_target;
-use reorient::runtime::scenario::{Scenario, Sensing};
-use reorient::runtime::step::RunSummary;
+use reorient::runtime::scenario::{Scenario, Sensing, seeded_target};
 use reorient::scan::sim::SimConfig;
+use reorient::world::peg::PegEnd;
 
-fn quantile(v: &mut [f64], q: f64) -> f64 {
+fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     if v.is_empty() {
         return f64::NAN;
     }
-    v[((v.len() - 1) as f64 * q).round() as usize]
+    v[(v.len() - 1) / 2]
 }
 
 fn main() {
     let mut args = std::env::args().skip(1);
-    let only_tangent = std::env::var("TANGENT_ONLY").is_ok();
-    let n: u64 = args.next().map_or(20, |s| s.parse().expect("TARGETS"));
+    let n: u64 = args.next().map_or(200, |s| s.parse().expect("TARGETS"));
     let first: u64 = args.next().map_or(1, |s| s.parse().expect("FIRST_SEED"));
-    let mut base = Scenario {
+    let base = Scenario {
         sensing: Sensing::Tactile(SimConfig::default()),
         ..Scenario::default()
     };
-    if let Ok(m) = std::env::var("GRASP_MARGIN") {
-        base.reorient.grasp_margin = m.parse().expect("GRASP_MARGIN");
-    }
-    let targets: Vec<_> = (first..first + n)
-        .map(|seed| (seed, seeded_target(seed, &base).expect("a target")))
-        .collect();
-    for strategy in [Strategy::Tangent, Strategy::Bisect, Strategy::Peg3] {
-        if only_tangent && strategy != Strategy::Tangent {
-            continue;
-        }
-        let mut runs: Vec<RunSummary> = Vec::new();
-        for (seed, target) in &targets {
-            let mut config = base.clone();
-            config.reorient.strategy = strategy;
-            config.target = *target;
-            let s = PegSim::new(config).expect("a simulation").run();
-            let start = base.start;
-            println!(
-                "{:<13} seed {seed:3} target ({:+5.2}, {:+5.2}) mm {:+6.2}°: {} err {:.2} mm {:+.2}° in {:.1} s, max θ {:.1}°: {}",
-                strategy.name(),
-                target.position.x - start.position.x,
-                target.position.y - start.position.y,
-                target.angle.to_degrees(),
-                if s.reached { "reached" } else { "stopped" },
-                s.final_error.x_mm.hypot(s.final_error.y_mm),
-                s.final_error.angle_deg,
-                s.duration_s,
-                s.max_abs_theta_deg,
-                s.stop_reason
-            );
-            runs.push(s);
-        }
-        let reached: Vec<&RunSummary> = runs.iter().filter(|s| s.reached).collect();
-        let mut pos: Vec<f64> = reached
-            .iter()
-            .map(|s| s.final_error.x_mm.hypot(s.final_error.y_mm))
-            .collect();
-        let mut ang: Vec<f64> = reached
-            .iter()
-            .map(|s| s.final_error.angle_deg.abs())
-            .collect();
-        let mut dur: Vec<f64> = reached.iter().map(|s| s.duration_s).collect();
-        println!(
-            "| {} | {}/{} | {:.2} / {:.2} | {:.2} / {:.2} | {:.1} / {:.1} |",
-            strategy.name(),
-            reached.len(),
-            runs.len(),
-            quantile(&mut pos, 0.5),
-            quantile(&mut pos, 1.0),
-            quantile(&mut ang, 0.5),
-            quantile(&mut ang, 1.0),
-            quantile(&mut dur, 0.5),
-            quantile(&mut dur, 1.0),
+    let start = base.start;
+    let (mut reached, mut plannable, mut plannable_reached) = (0, 0, 0);
+    let (mut pos, mut ang, mut dur) = (Vec::new(), Vec::new(), Vec::new());
+    let mut misses = Vec::new();
+    for seed in first..first + n {
+        let target = seeded_target(seed, &base).expect("a target in the range");
+        let reachable = multi_push_plan(
+            &base.reorient,
+            &base.peg,
+            &start,
+            &target,
+            PegEnd::Minus,
+            true,
+        )
+        .is_ok();
+        let config = Scenario {
+            target,
+            sensing: Sensing::Tactile(SimConfig::seeded(seed)),
+            ..base.clone()
+        };
+        let s = PegSim::new(config).expect("a simulation").run();
+        let e = s.final_error.x_mm.hypot(s.final_error.y_mm);
+        let line = format!(
+            "seed {seed:3} target ({:+5.2}, {:+5.2}) mm {:+6.2}° planner: {:<11} {} err {:.2} mm {:+.2}° in {:.1} s: {}",
+            target.position.x - start.position.x,
+            target.position.y - start.position.y,
+            target.angle.to_degrees(),
+            if reachable {
+                "reachable"
+            } else {
+                "unreachable"
+            },
+            if s.reached { "reached" } else { "stopped" },
+            e,
+            s.final_error.angle_deg,
+            s.duration_s,
+            s.stop_reason
         );
+        println!("{line}");
+        plannable += usize::from(reachable);
+        if s.reached {
+            reached += 1;
+            plannable_reached += usize::from(reachable);
+            pos.push(e);
+            ang.push(s.final_error.angle_deg.abs());
+            dur.push(s.duration_s);
+        } else {
+            misses.push(line);
+        }
     }
+    println!("\nmisses ({}):", misses.len());
+    for m in &misses {
+        println!("  {m}");
+    }
+    println!(
+        "\n| targets | reached | planner: reachable | of those reached | median error (mm / °) | median time (s) |"
+    );
+    println!("|---|---|---|---|---|---|");
+    println!(
+        "| {n} | {reached} ({:.1} %) | {plannable} | {plannable_reached} ({:.1} %) | {:.2} / {:.2} | {:.1} |",
+        100.0 * reached as f64 / n as f64,
+        100.0 * plannable_reached as f64 / plannable.max(1) as f64,
+        median(&mut pos),
+        median(&mut ang),
+        median(&mut dur),
+    );
 }

@@ -233,6 +233,7 @@ fn creep_hold(path: &Path, force: bool) -> Outcome {
     let truth = |t: f64| TruthRecord {
         t,
         pose: pose_array(&pose),
+        idle_tip: None,
         tip: {
             let p = pose.to_world(reorient::world::SlidingBody::contact_local(&peg));
             [p.x, p.y]

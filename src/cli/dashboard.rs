@@ -47,11 +47,11 @@ pub struct DashboardArgs {
     /// The calibration file the calibration view's `w` writes.
     #[arg(long, default_value = "calibration.toml")]
     pub calibration: String,
-    /// The first target X,Y,DEG (pad frame, mm, degrees); default a reachable one picked
-    /// with --seed.
+    /// The first target X,Y,DEG (pad frame, mm, degrees); default one drawn by --seed
+    /// (rotation within ±30°, the centre within 5 mm; no filter).
     #[arg(long, allow_hyphen_values = true)]
     pub target: Option<String>,
-    /// The planning strategy; default tangent arcs.
+    /// The planning strategy; default multi-push (a pusher at each end).
     #[arg(long, value_enum)]
     pub strategy: Option<StrategyArg>,
     /// Where the record key (r) writes its sessions, one new MCAP file each

@@ -158,6 +158,7 @@ fn kind(record: &Telemetry) -> &'static str {
         Telemetry::Truth(_) => "truth",
         Telemetry::Status(_) => "status",
         Telemetry::Stopped(_) => "stopped",
+        Telemetry::Transit(_) => "transit",
     }
 }
 

@@ -91,11 +91,13 @@ pub struct RunArgs {
     #[arg(long, value_name = "FILE")]
     pub calibration: Option<PathBuf>,
     /// Target pose X,Y,DEG (peg scenario). Without it (and without one in --config) the
-    /// seed picks a target the pad allows: a rotation of 10°–45° and a displacement of up
-    /// to 10 mm that the planner can reach (in this geometry, 10°–21°; docs/runtime.md).
+    /// seed draws one: the rotation uniform in ±30°, the peg's centre uniform within 5 mm
+    /// of the start (no filter: a target out of reach stops with the reason).
     #[arg(long, value_name = "X,Y,DEG", allow_hyphen_values = true)]
     pub target: Option<String>,
-    /// The planning strategy (peg scenario).
+    /// The planning strategy (peg scenario). Default: multi-push on the simulation (a
+    /// pusher at each end); tangent arcs at the −x end on the real-time pipeline and
+    /// devices, which drive one pusher.
     #[arg(long, value_enum)]
     pub strategy: Option<StrategyArg>,
     /// Fixed gains K_PHI,K_D[,K_I] (rad/rad, rad/mm, rad/(mm·s)).
@@ -234,7 +236,11 @@ fn backends(args: &RunArgs, seed: u64) -> anyhow::Result<(Backends, Sensing)> {
 }
 
 /// The peg scenario's settings: defaults, the file, the flags; the calibration in force.
-fn peg_config(args: &RunArgs) -> anyhow::Result<(Scenario, Backends, Option<Calibration>)> {
+/// The peg scenario's settings, its backends, the calibration in force, and the seed that
+/// drew the target when none was given.
+type PegSetup = (Scenario, Backends, Option<Calibration>, Option<u64>);
+
+fn peg_config(args: &RunArgs) -> anyhow::Result<PegSetup> {
     let settings = match &args.config {
         Some(path) => RunSettings::load(path)?,
         None => RunSettings::default(),
@@ -254,15 +260,46 @@ fn peg_config(args: &RunArgs) -> anyhow::Result<(Scenario, Backends, Option<Cali
             );
         }
     }
+    let mut target_seed = None;
     match (&args.target, &settings.target) {
         (Some(text), _) => config.target = pose(text, "--target")?,
         (None, Some(_)) => {}
-        // No target anywhere: the seed picks one the pad allows (a rotation of 10°–45°
-        // and a displacement of up to 10 mm that the planner can reach).
-        (None, None) => config.target = seeded_target(seed, &config)?,
+        // No target anywhere: the seed draws one (a rotation uniform in ±30°, the centre
+        // uniform within 5 mm; no filter: plan::targets).
+        (None, None) => {
+            config.target = seeded_target(seed, &config)?;
+            target_seed = Some(seed);
+        }
+    }
+    let side = reorient::geometry::pad::pad_side();
+    let on_pad = |v: f64| (0.0..=side).contains(&v);
+    if !(on_pad(config.target.position.x) && on_pad(config.target.position.y)) {
+        bail!(
+            "{}: the peg's centre {:.2}, {:.2} mm is off the pad (0–{side:.2} mm on each axis)",
+            if args.target.is_some() {
+                "--target"
+            } else {
+                "the target in --config"
+            },
+            config.target.position.x,
+            config.target.position.y
+        );
     }
     if let Some(s) = args.strategy {
         config.reorient.strategy = s.into();
+    }
+    if matches!(backends, Backends::Pipeline(_))
+        && config.reorient.strategy == reorient::plan::Strategy::MultiPush
+    {
+        // One board drives one pusher: the −x end's. Multi-push needs the +x one too.
+        if args.strategy.is_some() {
+            bail!(
+                "--strategy multi-push needs a pusher at each end, which only the simulation \
+                 has (--sensor sim --board sim without --real-time); the real-time pipeline \
+                 drives one board: use --strategy tangent"
+            );
+        }
+        config.reorient.strategy = reorient::plan::Strategy::Tangent;
     }
     if let Some(limit) = time_limit(args)? {
         config.supervisor.time_limit_s = limit;
@@ -270,14 +307,14 @@ fn peg_config(args: &RunArgs) -> anyhow::Result<(Scenario, Backends, Option<Cali
     if let Some(text) = &args.gains {
         config.reorient.gains = GainDesign::Fixed(gains(text).map_err(anyhow::Error::msg)?);
     }
-    Ok((config, backends, calibration.map(|(c, _)| c)))
+    Ok((config, backends, calibration.map(|(c, _)| c), target_seed))
 }
 
 fn run_peg(args: &RunArgs) -> anyhow::Result<bool> {
     if !args.headless {
         super::dashboard::require_terminal()?;
     }
-    let (config, backends, calibration) = peg_config(args)?;
+    let (config, backends, calibration, target_seed) = peg_config(args)?;
     if !args.headless {
         if backends != Backends::Lockstep || config.sensing == Sensing::Ideal {
             bail!(
@@ -356,6 +393,10 @@ fn run_peg(args: &RunArgs) -> anyhow::Result<bool> {
             );
         }
     }
+    let summary = RunSummary {
+        target_seed,
+        ..summary
+    };
     report(&summary, args.json)?;
     Ok(summary.reached)
 }
@@ -365,9 +406,30 @@ fn report(summary: &RunSummary, json: bool) -> anyhow::Result<()> {
         return emit_json(summary, true);
     }
     let e = &summary.final_error;
+    let chosen = summary
+        .target_seed
+        .map_or(String::new(), |s| format!(" (drawn by seed {s})"));
+    let mut pushes = String::new();
+    for (k, p) in summary.push_log.iter().enumerate() {
+        let achieved = p.achieved.map_or(String::new(), |a| format!(", truly {a}"));
+        pushes.push_str(&format!(
+            "  push {}: {} at the {}{}: planned {}, seen {}{achieved}\n",
+            k + 1,
+            p.kind,
+            p.end.name(),
+            if p.cut_short { " (cut short)" } else { "" },
+            p.predicted,
+            p.estimated,
+        ));
+    }
     emit(&format!(
-        "{}\nfinal error: x {:+.3} mm, y {:+.3} mm, angle {:+.3}°\n\
+        "from {} to {}{chosen}: {} pushes, {} transits\n{pushes}{}\n\
+         final error: x {:+.3} mm, y {:+.3} mm, angle {:+.3}°\n\
          duration {:.2} s, max |θ| {:.2}°, saturated {:.1} % of cycles\n",
+        summary.start,
+        summary.target,
+        summary.pushes,
+        summary.transits,
         summary.stop_reason,
         e.x_mm,
         e.y_mm,

@@ -14,4 +14,4 @@ pub mod path;
 pub mod peg;
 
 pub use path::{Observation, PathReference, PathState, path_state};
-pub use peg::{HeadingTracker, PegObservation, peg_pose_from_tactile};
+pub use peg::{HeadingTracker, PegObservation, peg_pose_from_axis, peg_pose_from_tactile};

@@ -5,7 +5,8 @@
 //!
 //! The pose estimator gives the peg's centre of pressure and its axis up to a half turn;
 //! the contact fixes both: the axis points from the pushed end towards the centre of
-//! pressure, and the peg's centre lies half a length along it from the contact. The pure
+//! pressure (for the −x end; away from it for the +x end), and the peg's centre lies half a
+//! length along it from the contact. The pure
 //! translation line runs from the contact to the centre of pressure.
 
 use crate::estimate::Observation;
@@ -27,12 +28,27 @@ pub struct PegObservation {
 /// The peg's pose and the heading of its pure translation line (rad), from the tactile
 /// estimate `seen` and the `contact`.
 pub fn peg_pose_from_tactile(peg: &InGraspPeg, contact: Vec2, seen: &ContactPose) -> (Pose, f64) {
-    let to_centre = seen.centre_of_pressure - contact;
-    let mut axis = unit(seen.axis_angle);
-    if axis.dot(&to_centre) < 0.0 {
-        axis = -axis;
+    peg_pose_from_axis(peg, contact, seen.centre_of_pressure, seen.axis_angle)
+}
+
+/// As [`peg_pose_from_tactile`], from the footprint's centre of pressure and axis angle
+/// (rad, up to a half turn) alone — what a recording's pose record keeps.
+pub fn peg_pose_from_axis(
+    peg: &InGraspPeg,
+    contact: Vec2,
+    centre_of_pressure: Vec2,
+    axis_angle: f64,
+) -> (Pose, f64) {
+    let to_centre = centre_of_pressure - contact;
+    let mut inward = unit(axis_angle);
+    if inward.dot(&to_centre) < 0.0 {
+        inward = -inward;
     }
-    let centre = contact - peg.contact_local().x * axis;
+    // The peg's +x axis points inward from the −x end and outward from the +x end; the
+    // centre lies the contact's x back along it (the pushed end's contact, `peg.end`).
+    let local_x = peg.contact_local().x;
+    let axis = if local_x < 0.0 { inward } else { -inward };
+    let centre = contact - local_x * axis;
     let pose = Pose {
         position: centre,
         angle: axis.y.atan2(axis.x),

@@ -1,7 +1,21 @@
-//! The reorientation sequencer: plans the arcs to the target (thesis ch. 5), tracks each
-//! with the curvilinear push law (eqs. 6.5–6.7 plus the integral term), and replans from
-//! where the peg actually is after every arc (§7.2). It turns an observation of the peg
-//! into a push direction and speed; it knows nothing of threads or devices.
+//! The reorientation sequencer: plans the pushes to the target (thesis ch. 5, and
+//! [`crate::plan::multi_push`] at either end), tracks each with the curvilinear push law
+//! (eqs. 6.5–6.7 plus the integral term), and replans from where the peg is seen to be
+//! (§7.2). It turns an observation of the peg into a push — which end, which direction,
+//! how fast; it knows nothing of threads or devices, and leaves the move between the ends
+//! (the transit) to the rig.
+//!
+//! **Multi-push** (the default): a plan from the estimated pose, robust to the estimator's
+//! error bound ([`crate::plan::multi_push::RobustMargin`]); after each push, and whenever
+//! the tracking error |d| leaves [`ReorientConfig::replan_bound_mm`], a new plan from the
+//! estimate. A replan that finds nothing robust tries the nominal limits, and failing that
+//! the rest of the plan in force is kept: a target the planner called reachable at the
+//! start is never dropped with "no plan" while the plan made for it still has pushes. The
+//! run is finished when the estimate is within the tolerances at the end of a plan.
+//!
+//! **The thesis's strategies** (tangent arcs, bisection, one step, the peg's 3 steps) push
+//! the −x end only, replan after the plan's last arc, and finish as soon as the estimate
+//! is within the tolerances.
 
 use nalgebra::Complex;
 
@@ -12,9 +26,10 @@ use crate::geometry::Pose;
 use crate::geometry::pad::pad_side;
 use crate::geometry::{Vec2, unit};
 use crate::mechanics::PushGeometry;
+use crate::plan::multi_push::{self, MultiPushConfig, MultiPushRequest, pushed_end};
 use crate::plan::{Plan, PlanLimits, PlanRequest, RadiusRule, Strategy, Workspace, plan};
 use crate::plant::{Plant, PlantState};
-use crate::world::peg::InGraspPeg;
+use crate::world::peg::{InGraspPeg, PegEnd};
 
 /// How the sequencer picks its gains for each segment.
 #[derive(Debug, Clone, PartialEq)]
@@ -62,12 +77,26 @@ pub struct ReorientConfig {
     /// seeded campaign with the stop at 1 mm/1° (docs/runtime.md): margin 0 → 10/20
     /// reached, 0.5 → 13/20, 1 → 13/20, 2 → 18/20, 3 → 20/20.
     pub grasp_margin: f64,
+    /// Multi-push: replan when the contact is further than this (mm) off the tracked path.
+    /// 1 mm: twice the robust margin's 0.5 mm, so a plan made from a pose within the
+    /// margin is not dropped for the feedback's own transient.
+    pub replan_bound_mm: f64,
+    /// Multi-push: after a push, the rest of the plan is kept when, re-anchored at the
+    /// estimated pose, it ends this close to the target (mm, rad); else a new plan. A new
+    /// plan after every push would never end: from a pose a few µm off a plan's, the
+    /// two-push sequences that finish it rarely solve on the sweep grid, so the cheapest
+    /// new plan has three pushes again (measured: a 2 mm sideways target, 12 replans and
+    /// still 4.8 mm away). Half the stopping tolerances: the error left for the feedback.
+    pub keep_plan_within: (f64, f64),
+    /// The multi-push planner's settings (its pushing speed is [`Self::v0`]; its first
+    /// end, the end the pusher is at).
+    pub multi_push: MultiPushConfig,
 }
 
 impl Default for ReorientConfig {
     fn default() -> Self {
         Self {
-            strategy: Strategy::Tangent,
+            strategy: Strategy::MultiPush,
             v0: 5.0,
             saturation: 85f64.to_radians(),
             band: (2f64.to_radians(), 80f64.to_radians()),
@@ -86,6 +115,9 @@ impl Default for ReorientConfig {
             position_tolerance: 0.9,
             angle_tolerance: 0.9f64.to_radians(),
             grasp_margin: 3.0,
+            replan_bound_mm: 1.0,
+            keep_plan_within: (0.45, 0.45f64.to_radians()),
+            multi_push: MultiPushConfig::default(),
         }
     }
 }
@@ -101,6 +133,19 @@ pub fn plan_request(
     let geometry: PushGeometry = peg
         .push_geometry(pose, config.band, None)
         .map_err(|e| format!("push geometry: {e}"))?;
+    Ok(PlanRequest {
+        geometry,
+        far_contact: None,
+        far_geometry: None,
+        limits: peg_limits(config)?,
+        radius: config.radius,
+    })
+}
+
+/// The limits every step of the sequencer's plans keeps: the band, the pad as the
+/// workspace of the peg's centre, and the pad grown by [`ReorientConfig::grasp_margin`]
+/// as where the pushed end must never be.
+pub fn peg_limits(config: &ReorientConfig) -> Result<PlanLimits, String> {
     let side = pad_side();
     let pad = Workspace {
         min: Vec2::new(0.0, 0.0),
@@ -114,16 +159,39 @@ pub fn plan_request(
         min: pad.min - Vec2::new(m, m),
         max: pad.max + Vec2::new(m, m),
     };
-    Ok(PlanRequest {
-        geometry,
-        far_contact: None,
-        far_geometry: None,
-        limits: PlanLimits {
-            band: config.band,
-            workspace: Some(pad),
-            contact_keep_out: Some(jaw),
-        },
-        radius: config.radius,
+    Ok(PlanLimits {
+        band: config.band,
+        workspace: Some(pad),
+        contact_keep_out: Some(jaw),
+    })
+}
+
+/// The steps of `plan` from `first` on, re-anchored at `pose`: the same motions (each
+/// arc's centre and sweep, each translation, fixed in the pad frame) from where the peg
+/// is, each step checked again against `limits`; `None` with no step left.
+pub fn rest_of_plan(plan: &Plan, first: usize, pose: &Pose, limits: &PlanLimits) -> Option<Plan> {
+    let mut at = *pose;
+    let steps: Vec<_> = plan
+        .steps
+        .get(first..)?
+        .iter()
+        .map(|step| {
+            let request = PlanRequest {
+                geometry: step.geometry,
+                far_contact: None,
+                far_geometry: None,
+                limits: *limits,
+                radius: RadiusRule::Ratio(1.0),
+            };
+            let next = request.step(at, step.segment, step.geometry);
+            at = next.end;
+            next
+        })
+        .collect();
+    (!steps.is_empty()).then(|| Plan {
+        start: *pose,
+        steps,
+        ..plan.clone()
     })
 }
 
@@ -137,8 +205,36 @@ pub fn feasible_plan(
     pose: &Pose,
     target: &Pose,
 ) -> Result<Plan, String> {
+    if config.strategy == Strategy::MultiPush {
+        return multi_push_plan(config, peg, pose, target, PegEnd::Minus, true);
+    }
     let request = plan_request(config, peg, pose)?;
     feasible_plan_for(config, &request, pose, target)
+}
+
+/// The multi-push plan from `pose` to `target` with the pusher at `end`: with the robust
+/// margin of the settings when `robust`, else with the nominal limits.
+pub fn multi_push_plan(
+    config: &ReorientConfig,
+    peg: &InGraspPeg,
+    pose: &Pose,
+    target: &Pose,
+    end: PegEnd,
+    robust: bool,
+) -> Result<Plan, String> {
+    let mut settings = MultiPushConfig {
+        push_speed_mm_s: config.v0,
+        initial_end: Some(end),
+        ..config.multi_push
+    };
+    if !robust {
+        settings.margin = None;
+    }
+    let request = MultiPushRequest::for_peg(peg, pose, config.band, config.grasp_margin, settings)
+        .map_err(|e| e.to_string())?;
+    multi_push::plan(pose, target, &request)
+        .map(|p| p.to_plan())
+        .map_err(|e| e.to_string())
 }
 
 /// As [`feasible_plan`] with the request already made (it depends on `pose` only: the
@@ -165,8 +261,9 @@ pub fn feasible_plan_for(
 /// The sequencer's output for one control cycle.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Decision {
-    /// Push along `direction` (unit, pad frame) at `speed`.
+    /// Push `end` along `direction` (unit, pad frame) at `speed`.
     Push {
+        end: PegEnd,
         direction: Vec2,
         speed: f64,
         state: PathState,
@@ -185,12 +282,28 @@ pub enum Decision {
     NoPlan(String),
 }
 
+/// A push that ended: where its plan put the peg and where the loop saw it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PushOutcome {
+    pub end: PegEnd,
+    /// Whether it was a turn (an arc) or a push along the pure translation line.
+    pub arc: bool,
+    /// The plan's end pose of the push.
+    pub predicted: Pose,
+    /// The estimated pose when it ended.
+    pub estimated: Pose,
+    /// Ended before its end: the contact left the replan bound.
+    pub cut_short: bool,
+}
+
 struct Tracking {
     plan: Plan,
     index: usize,
     path: PathReference,
     law: PushLaw,
     h: f64,
+    /// Whether a replan was tried for leaving the bound on this segment (once per segment).
+    replanned_off_path: bool,
 }
 
 /// The sequencer.
@@ -200,6 +313,10 @@ pub struct Reorienter {
     target: Pose,
     tracking: Option<Tracking>,
     replans: usize,
+    /// The end the pusher is at: the end of the last push decided (the −x end at first).
+    end: PegEnd,
+    /// The pushes that ended since the target was set.
+    outcomes: Vec<PushOutcome>,
 }
 
 impl Reorienter {
@@ -210,7 +327,38 @@ impl Reorienter {
             target,
             tracking: None,
             replans: 0,
+            end: PegEnd::Minus,
+            outcomes: Vec::new(),
         }
+    }
+
+    /// The pushes that ended since the target was set, in order.
+    pub fn outcomes(&self) -> &[PushOutcome] {
+        &self.outcomes
+    }
+
+    /// Note that the segment being tracked ended with the peg seen at `seen`.
+    fn note_outcome(&mut self, seen: &Pose, cut_short: bool) {
+        if let Some(t) = &self.tracking {
+            let step = &t.plan.steps[t.index];
+            self.outcomes.push(PushOutcome {
+                end: pushed_end(step),
+                arc: matches!(step.segment, crate::plan::Segment::Arc { .. }),
+                predicted: step.end,
+                estimated: *seen,
+                cut_short,
+            });
+        }
+    }
+
+    /// The end the pusher is at (the end of the last push decided).
+    pub fn end(&self) -> PegEnd {
+        self.end
+    }
+
+    /// Plans made since the target was set, beyond the first.
+    pub fn replans(&self) -> usize {
+        self.replans
     }
 
     /// The target pose.
@@ -264,13 +412,26 @@ impl Reorienter {
     fn forget_plan(&mut self) {
         self.tracking = None;
         self.replans = 0;
+        self.outcomes.clear();
     }
 
     /// Plan from `pose` and set up the first segment's tracking.
     fn replan(&mut self, pose: &Pose) -> Result<(), String> {
-        let best = feasible_plan(&self.config, &self.peg, pose, &self.target)?;
+        let best = if self.config.strategy == Strategy::MultiPush {
+            self.fresh_multi_push_plan(pose)?
+        } else {
+            feasible_plan(&self.config, &self.peg, pose, &self.target)?
+        };
         self.tracking = Some(self.track(best, 0)?);
         Ok(())
+    }
+
+    /// A multi-push plan from `pose` with the pusher where it is: robust, else with the
+    /// nominal limits.
+    fn fresh_multi_push_plan(&self, pose: &Pose) -> Result<Plan, String> {
+        let (c, peg, target, end) = (&self.config, &self.peg, &self.target, self.end);
+        multi_push_plan(c, peg, pose, target, end, true)
+            .or_else(|why| multi_push_plan(c, peg, pose, target, end, false).map_err(|_| why))
     }
 
     fn track(&self, plan: Plan, index: usize) -> Result<Tracking, String> {
@@ -302,13 +463,19 @@ impl Reorienter {
             path,
             law,
             h: 0.0,
+            replanned_off_path: false,
         })
     }
 
     /// One control cycle of length `dt` (s).
     pub fn update(&mut self, seen: &PegObservation, dt: f64) -> Decision {
         let (dp, da) = seen.pose.error_to(&self.target);
-        if dp <= self.config.position_tolerance && da.abs() <= self.config.angle_tolerance {
+        let within =
+            dp <= self.config.position_tolerance && da.abs() <= self.config.angle_tolerance;
+        if self.config.strategy == Strategy::MultiPush {
+            return self.update_multi_push(seen, dt, within);
+        }
+        if within {
             return Decision::Finished {
                 position_error: dp,
                 angle_error: da,
@@ -330,6 +497,10 @@ impl Reorienter {
                 break;
             }
             let next = t.index + 1;
+            self.note_outcome(&seen.pose, false);
+            let Some(t) = &self.tracking else {
+                return Decision::NoPlan("no plan".into());
+            };
             if next < t.plan.steps.len() {
                 let plan = t.plan.clone();
                 match self.track(plan, next) {
@@ -350,6 +521,108 @@ impl Reorienter {
                 }
             }
         }
+        self.push_decision(seen, dt)
+    }
+
+    /// The multi-push cycle: plan once, then after each push and whenever the contact
+    /// leaves the bound, a new plan from the estimate; finished where a plan ends within
+    /// the tolerances.
+    fn update_multi_push(&mut self, seen: &PegObservation, dt: f64, within: bool) -> Decision {
+        let (dp, da) = seen.pose.error_to(&self.target);
+        let finished = Decision::Finished {
+            position_error: dp,
+            angle_error: da,
+        };
+        let Some(t) = &self.tracking else {
+            if within {
+                return finished;
+            }
+            return match self.fresh_multi_push_plan(&seen.pose) {
+                Ok(plan) => match self.track(plan, 0) {
+                    Ok(tracking) => {
+                        self.tracking = Some(tracking);
+                        self.push_decision(seen, dt)
+                    }
+                    Err(why) => Decision::NoPlan(why),
+                },
+                Err(why) => Decision::NoPlan(why),
+            };
+        };
+        let state = path_state(&t.path, &seen.estimator);
+        let done = state.progress >= 1.0;
+        let off_path = state.d.abs() > self.config.replan_bound_mm && !t.replanned_off_path;
+        if !(done || off_path) {
+            return self.push_decision(seen, dt);
+        }
+        let last = t.index + 1 >= t.plan.steps.len();
+        self.note_outcome(&seen.pose, !done);
+        let Some(t) = &self.tracking else {
+            return Decision::NoPlan("no plan".into());
+        };
+        if done && last && within {
+            self.tracking = None;
+            return finished;
+        }
+        if done && !last && !off_path {
+            // The rest of the plan from where the peg is, if it still ends at the target.
+            let rest = peg_limits(&self.config)
+                .ok()
+                .and_then(|limits| rest_of_plan(&t.plan, t.index + 1, &seen.pose, &limits));
+            if let Some(rest) = rest.filter(|r| self.keeps_to_target(r)) {
+                return match self.track(rest, 0) {
+                    Ok(tracking) => {
+                        self.tracking = Some(tracking);
+                        self.push_decision(seen, dt)
+                    }
+                    Err(why) => Decision::NoPlan(why),
+                };
+            }
+        }
+        self.replans += 1;
+        if self.replans > self.config.max_replans {
+            return Decision::NoPlan(format!(
+                "still {dp:.2} mm and {:.2}° from the target after {} replans",
+                da.to_degrees(),
+                self.config.max_replans
+            ));
+        }
+        let next = match self.fresh_multi_push_plan(&seen.pose) {
+            Ok(plan) => self.track(plan, 0),
+            // The rest of the plan in force: it was planned with the margin.
+            Err(_) if done && !last => {
+                let plan = t.plan.clone();
+                self.track(plan, t.index + 1)
+            }
+            Err(why) if done => return Decision::NoPlan(why),
+            // Off the path with no new plan: keep tracking; the feedback may bring it back.
+            Err(_) => {
+                // The push goes on: it has not ended after all.
+                self.outcomes.pop();
+                if let Some(t) = self.tracking.as_mut() {
+                    t.replanned_off_path = true;
+                }
+                return self.push_decision(seen, dt);
+            }
+        };
+        match next {
+            Ok(tracking) => {
+                self.tracking = Some(tracking);
+                self.push_decision(seen, dt)
+            }
+            Err(why) => Decision::NoPlan(why),
+        }
+    }
+
+    /// Whether `plan` is feasible and ends within [`ReorientConfig::keep_plan_within`] of
+    /// the target.
+    fn keeps_to_target(&self, plan: &Plan) -> bool {
+        let (dp, da) = plan.end().error_to(&self.target);
+        let (p, a) = self.config.keep_plan_within;
+        plan.is_feasible(self.config.locus_tolerance) && dp <= p && da.abs() <= a
+    }
+
+    /// The push law's command on the segment being tracked.
+    fn push_decision(&mut self, seen: &PegObservation, dt: f64) -> Decision {
         let Some(t) = self.tracking.as_mut() else {
             return Decision::NoPlan("no plan".into());
         };
@@ -366,7 +639,10 @@ impl Reorienter {
         let theta = state.world_pushing_angle(command.theta);
         let heading =
             seen.estimator.heading + seen.estimator.heading_rate * seen.estimator.heading_age;
+        let end = pushed_end(&t.plan.steps[t.index]);
+        self.end = end;
         Decision::Push {
+            end,
             direction: unit(heading + theta),
             speed: self.config.v0,
             state,

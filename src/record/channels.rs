@@ -35,6 +35,8 @@ pub enum Channel {
     Truth,
     Status,
     Stopped,
+    /// A transit between the ends' pushers, at each of its phases.
+    Transit,
     /// `foxglove.FrameTransform`s of the rig (world → gripper → pad → peg, pusher), in
     /// metres and radians ([`super::scene`]).
     Transforms,
@@ -49,7 +51,7 @@ impl Channel {
     /// The channels of a loop's telemetry. A recording declares a channel when its first
     /// message comes, so one with no data (`/tactile/raw` of a run without raw levels) is
     /// not in the file.
-    pub const ALL: [Channel; 12] = [
+    pub const ALL: [Channel; 13] = [
         Channel::Frame,
         Channel::Bits,
         Channel::Raw,
@@ -60,6 +62,7 @@ impl Channel {
         Channel::Truth,
         Channel::Status,
         Channel::Stopped,
+        Channel::Transit,
         Channel::Transforms,
         Channel::Scene,
     ];
@@ -76,6 +79,7 @@ impl Channel {
             Channel::Truth => "/world/truth",
             Channel::Status => "/status",
             Channel::Stopped => "/supervisor/stopped",
+            Channel::Transit => "/control/transit",
             Channel::Transforms => "/tf",
             Channel::Scene => "/scene",
             Channel::Device => "/tactile/device",
@@ -93,6 +97,7 @@ impl Channel {
             Channel::Truth => "reorient.Truth",
             Channel::Status => "reorient.Status",
             Channel::Stopped => "reorient.Stopped",
+            Channel::Transit => "reorient.Transit",
             Channel::Transforms => "foxglove.FrameTransform",
             Channel::Scene => "foxglove.SceneUpdate",
             Channel::Device => "reorient.DeviceStamp",
@@ -124,6 +129,7 @@ impl Channel {
             Channel::Truth => truth_schema(),
             Channel::Status => status_schema(),
             Channel::Stopped => stopped_schema(),
+            Channel::Transit => transit_schema(),
             Channel::Device => device_schema(),
         };
         if let Some(map) = schema.as_object_mut() {
@@ -231,7 +237,7 @@ fn pose_schema() -> Value {
         &[("rho_mm", number()), ("theta_rad", number())],
     );
     let summary = strict(
-        "The pose estimate (runtime::stream::PoseSummary)",
+        "The pose estimate (telemetry::records::PoseSummary)",
         &[
             ("centre_mm", numbers(2)),
             ("angle_rad", number()),
@@ -247,7 +253,7 @@ fn pose_schema() -> Value {
         ],
     );
     strict(
-        "The pose stage's result for one frame (runtime::stream::PoseRecord)",
+        "The pose stage's result for one frame (telemetry::records::PoseRecord)",
         &[
             time_field("s on the loop's clock"),
             ("seq", integer()),
@@ -259,11 +265,12 @@ fn pose_schema() -> Value {
 
 fn cycle_schema() -> Value {
     strict(
-        "One control cycle: states and command (runtime::stream::CycleRecord)",
+        "One control cycle: states and command (telemetry::records::CycleRecord)",
         &[
             time_field("s on the loop's clock"),
             ("pose", numbers(3)),
             ("tip", numbers(2)),
+            ("end", json!({"type": "string", "enum": ["minus", "plus"]})),
             ("phi", number()),
             ("d", number()),
             ("h", number()),
@@ -283,7 +290,7 @@ fn cycle_schema() -> Value {
 
 fn plan_schema() -> Value {
     let step = strict(
-        "One step of a plan (runtime::stream::StepRecord)",
+        "One step of a plan (telemetry::records::StepRecord)",
         &[
             (
                 "kind",
@@ -298,7 +305,7 @@ fn plan_schema() -> Value {
         ],
     );
     strict(
-        "A new plan (runtime::stream::PlanRecord)",
+        "A new plan (telemetry::records::PlanRecord)",
         &[
             time_field("s on the loop's clock"),
             ("strategy", string()),
@@ -311,11 +318,12 @@ fn plan_schema() -> Value {
 
 fn truth_schema() -> Value {
     strict(
-        "The simulated world's truth (runtime::stream::TruthRecord)",
+        "The simulated world's truth (telemetry::records::TruthRecord)",
         &[
             time_field("s on the loop's clock"),
             ("pose", numbers(3)),
             ("tip", numbers(2)),
+            ("idle_tip", nullable(numbers(2))),
             ("outline", array(numbers(2))),
         ],
     )
@@ -323,7 +331,7 @@ fn truth_schema() -> Value {
 
 fn status_schema() -> Value {
     strict(
-        "The loop's health (runtime::stream::StatusRecord)",
+        "The loop's health (telemetry::records::StatusRecord)",
         &[
             time_field("s on the loop's clock"),
             ("scanner", string()),
@@ -340,6 +348,25 @@ fn status_schema() -> Value {
     )
 }
 
+fn transit_schema() -> Value {
+    let end = json!({"type": "string", "enum": ["minus", "plus"]});
+    strict(
+        "A phase of a transit between the ends' pushers (telemetry::records::TransitRecord)",
+        &[
+            time_field("s on the loop's clock"),
+            ("from", end.clone()),
+            ("to", end),
+            (
+                "phase",
+                json!({"type": "string", "enum": ["retract", "travel", "approach", "arrived"]}),
+            ),
+            ("park", numbers(2)),
+            ("approach", numbers(2)),
+            ("contact", numbers(2)),
+        ],
+    )
+}
+
 fn stopped_schema() -> Value {
     // The reason is runtime::supervisor::StopReason, tagged by `reason`; its other fields
     // depend on the reason, so they are left open here and listed in docs/recording.md.
@@ -347,13 +374,13 @@ fn stopped_schema() -> Value {
         "type": "object",
         "properties": {"reason": {"type": "string", "enum": [
             "target_reached", "lost_contact", "low_confidence", "sensor_silent",
-            "sensor_error", "board_error", "workspace_limit", "no_plan", "timeout",
+            "sensor_error", "board_error", "workspace_limit", "no_plan", "timeout", "target_missed",
             "emergency_stop", "operator_quit"
         ]}},
         "required": ["reason"]
     });
     strict(
-        "The loop stopped (runtime::stream::StoppedRecord)",
+        "The loop stopped (telemetry::records::StoppedRecord)",
         &[time_field("s on the loop's clock"), ("reason", reason)],
     )
 }
@@ -500,17 +527,18 @@ mod tests {
     #[test]
     fn the_checker_refuses_what_the_schemas_forbid() {
         let s = Channel::Truth.schema();
-        let good = json!({"t": 0.5, "pose": [1, 2, 3], "tip": [0, 0], "outline": [[0, 1]]});
+        let good = json!({"t": 0.5, "pose": [1, 2, 3], "tip": [0, 0], "idle_tip": null, "outline": [[0, 1]]});
         assert_eq!(conforms(&good, &s), Ok(()));
-        let extra = json!({"t": 0.5, "pose": [1, 2, 3], "tip": [0, 0], "outline": [], "x": 1});
+        let extra = json!({"t": 0.5, "pose": [1, 2, 3], "tip": [0, 0], "idle_tip": null, "outline": [], "x": 1});
         assert!(
             conforms(&extra, &s)
                 .unwrap_err()
                 .contains("unknown field `x`")
         );
-        let short = json!({"t": 0.5, "pose": [1, 2], "tip": [0, 0], "outline": []});
+        let short =
+            json!({"t": 0.5, "pose": [1, 2], "tip": [0, 0], "idle_tip": null, "outline": []});
         assert!(conforms(&short, &s).unwrap_err().contains("$.pose"));
-        let missing = json!({"t": 0.5, "pose": [1, 2, 3], "tip": [0, 0]});
+        let missing = json!({"t": 0.5, "pose": [1, 2, 3], "tip": [0, 0], "idle_tip": null});
         assert!(conforms(&missing, &s).unwrap_err().contains("outline"));
     }
 }

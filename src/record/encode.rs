@@ -179,6 +179,7 @@ impl Encoder {
             Telemetry::Truth(r) => vec![(Channel::Truth, None, to_json(r)?)],
             Telemetry::Status(r) => vec![(Channel::Status, None, to_json(r)?)],
             Telemetry::Stopped(r) => vec![(Channel::Stopped, None, to_json(r)?)],
+            Telemetry::Transit(r) => vec![(Channel::Transit, None, to_json(r)?)],
         };
         for (channel, value) in self.scene.messages(record, &stamp) {
             parts.push((channel, None, to_json(&value)?));
@@ -301,6 +302,7 @@ pub fn decode_record(channel: Channel, data: &[u8]) -> Result<Option<Telemetry>,
         Channel::Truth => Telemetry::Truth(parse(data)?),
         Channel::Status => Telemetry::Status(parse(data)?),
         Channel::Stopped => Telemetry::Stopped(parse(data)?),
+        Channel::Transit => Telemetry::Transit(parse(data)?),
         Channel::Frame
         | Channel::Bits
         | Channel::Raw

@@ -24,9 +24,9 @@ use serde::Serialize;
 use serde_json::Value;
 
 use super::reader::Session;
-use crate::estimate::{Observation, PathReference, path_state};
+use crate::estimate::{Observation, PathReference, path_state, peg_pose_from_axis};
+use crate::geometry::Vec2;
 use crate::geometry::wrap_angle;
-use crate::geometry::{Vec2, unit};
 use crate::tactile::{ContactImage, PoseConfig, PoseEstimator};
 use crate::telemetry::Telemetry;
 use crate::telemetry::records::{
@@ -216,6 +216,8 @@ fn restate(
     seen: Option<&PoseRecord>,
 ) -> Option<CycleRecord> {
     let step = plan.steps.get(cycle.segment)?;
+    // The pushed end's peg: its contact and which way its axis points.
+    let peg = &peg.at_end(cycle.end);
     let path = path_of_step(step, peg.contact_local())?;
     let contact = Vec2::new(cycle.tip[0], cycle.tip[1]);
     let state = path_state(
@@ -232,15 +234,10 @@ fn restate(
     again.d = state.d;
     again.progress = state.progress;
     if let Some(summary) = seen.and_then(|p| p.pose.as_ref()) {
-        // As the loop places the peg: its axis through the contact, pointing at the
-        // centre of pressure, the centre half a peg along it.
+        // As the loop places the peg (estimate::peg_pose_from_tactile).
         let cop = Vec2::new(summary.centre_mm[0], summary.centre_mm[1]);
-        let mut axis = unit(summary.angle_rad);
-        if axis.dot(&(cop - contact)) < 0.0 {
-            axis = -axis;
-        }
-        let centre = contact - peg.contact_local().x * axis;
-        again.pose = [centre.x, centre.y, axis.y.atan2(axis.x)];
+        let (pose, _) = peg_pose_from_axis(peg, contact, cop, summary.angle_rad);
+        again.pose = [pose.position.x, pose.position.y, pose.angle];
     }
     Some(again)
 }

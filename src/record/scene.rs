@@ -53,6 +53,8 @@ pub const GRIPPER: &str = "gripper";
 pub const PAD: &str = "pad";
 pub const PEG: &str = "peg";
 pub const PUSHER: &str = "pusher";
+/// The rig's other pusher (a pusher at each end), waiting or in transit.
+pub const IDLE_PUSHER: &str = "idle_pusher";
 pub const PEG_ESTIMATE: &str = "peg_estimate";
 pub const PUSHER_ESTIMATE: &str = "pusher_estimate";
 
@@ -66,6 +68,7 @@ pub struct SceneBuilder {
     /// The peg's length and width (mm), from the last truth's outline.
     peg_size_mm: Option<[f64; 2]>,
     seen_truth: bool,
+    seen_idle: bool,
     seen_cycle: bool,
     plan: Option<PlanRecord>,
 }
@@ -106,7 +109,10 @@ impl SceneBuilder {
                 out.push((Channel::Scene, scene_update(entities)));
                 out
             }
-            Telemetry::Frame(_) | Telemetry::Pose(_) | Telemetry::Stopped(_) => Vec::new(),
+            Telemetry::Frame(_)
+            | Telemetry::Pose(_)
+            | Telemetry::Stopped(_)
+            | Telemetry::Transit(_) => Vec::new(),
         }
     }
 
@@ -120,7 +126,7 @@ impl SceneBuilder {
         }
         self.seen_truth = true;
         let z = 0.5 * self.width_mm();
-        vec![
+        let mut out = vec![
             (
                 Channel::Transforms,
                 transform(stamp, PAD, PEG, [r.pose[0], r.pose[1], z], r.pose[2]),
@@ -129,7 +135,15 @@ impl SceneBuilder {
                 Channel::Transforms,
                 transform(stamp, PAD, PUSHER, [r.tip[0], r.tip[1], z], 0.0),
             ),
-        ]
+        ];
+        if let Some(tip) = r.idle_tip {
+            self.seen_idle = true;
+            out.push((
+                Channel::Transforms,
+                transform(stamp, PAD, IDLE_PUSHER, [tip[0], tip[1], z], 0.0),
+            ));
+        }
+        out
     }
 
     fn cycle(&mut self, r: &CycleRecord, stamp: &Value) -> Vec<SceneMessage> {
@@ -192,6 +206,13 @@ impl SceneBuilder {
             out.push(
                 Entity::new(stamp, PUSHER, "pusher")
                     .sphere(PUSHER_DIAMETER_MM, color(0.9, 0.1, 0.1, 1.0))
+                    .json(),
+            );
+        }
+        if self.seen_idle {
+            out.push(
+                Entity::new(stamp, IDLE_PUSHER, "idle_pusher")
+                    .sphere(PUSHER_DIAMETER_MM, color(0.9, 0.5, 0.5, 0.6))
                     .json(),
             );
         }
@@ -420,6 +441,7 @@ mod tests {
             t: 0.2,
             pose: [30.0, 25.0, a],
             tip: [1.0, 2.0],
+            idle_tip: None,
             outline: vec![
                 corner(-hl, -hw),
                 corner(hl, -hw),

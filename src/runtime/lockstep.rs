@@ -18,9 +18,11 @@ use crate::estimate::PegObservation;
 use crate::estimate::{HeadingTracker, peg_pose_from_tactile};
 use crate::geometry::Pose;
 use crate::plan::sequencer::{Decision, Reorienter};
-use crate::runtime::arm_rig::ArmRig;
+use crate::runtime::pushers::{Pushers, TransitStep};
 use crate::runtime::scenario::{Scenario, Sensing};
-use crate::runtime::step::{CommandEffect, PlanPublisher, PushCounts, RunSummary, obey_operator};
+use crate::runtime::step::{
+    CommandEffect, PlanPublisher, PushCounts, PushReport, RunSummary, obey_operator,
+};
 use crate::runtime::supervisor::{Observations, Supervisor};
 use crate::scan::clock::{Clock, VirtualClock};
 use crate::scan::sim::{SimConfig, SimScanner};
@@ -34,7 +36,6 @@ use crate::telemetry::records::{
     CycleRecord, FrameRecord, LoopCommand, PoseRecord, StatusRecord, StoppedRecord, Telemetry,
     TruthRecord,
 };
-use crate::world::net_push::NetPush;
 use crate::world::peg::InGraspPeg;
 use crate::world::{SlidingWorld, WorldError};
 use reorient_sensor::protocol::FrameMode;
@@ -73,7 +74,8 @@ pub enum SimError {
 pub struct PegSim {
     config: Scenario,
     world: SlidingWorld<InGraspPeg>,
-    arm: ArmRig,
+    /// A pusher at each end; the loop drives the active one.
+    pushers: Pushers,
     reorienter: Reorienter,
     supervisor: Supervisor,
     clock: VirtualClock,
@@ -87,8 +89,12 @@ pub struct PegSim {
     run_started_at: f64,
     pushes: PushCounts,
     heading: HeadingTracker,
-    /// The pusher's motion not yet passed to the world.
-    pending: NetPush,
+    /// The last pose the loop saw: where a transit's waypoints come from.
+    last_seen: Option<crate::geometry::Pose>,
+    /// The true pose when each of the sequencer's pushes ended.
+    push_truths: Vec<Pose>,
+    /// The true pose when the run began.
+    run_start: Pose,
 }
 
 impl PegSim {
@@ -105,10 +111,16 @@ impl PegSim {
             ));
         }
         let world = SlidingWorld::new(config.peg, config.start)?;
-        // The arm homed with its link along the pure translation line, its tip on the end.
-        let heading = config.peg.ptl_heading(&config.start)?;
-        let arm = ArmRig::new(config.cartesian, world.pusher_point(&config.start), heading)
-            .map_err(SimError::Arm)?;
+        let world_start = config.start;
+        // Each arm homed with its link along its end's pure translation line: the −x
+        // pusher's tip on its end, the +x pusher's parked behind its own.
+        let pushers = Pushers::new(
+            config.cartesian,
+            &config.peg,
+            &config.start,
+            config.reorient.multi_push.transit,
+        )
+        .map_err(SimError::Arm)?;
         let clock = VirtualClock::new();
         let tactile = match &config.sensing {
             Sensing::Ideal => None,
@@ -119,7 +131,7 @@ impl PegSim {
             supervisor: Supervisor::new(config.supervisor),
             config,
             world,
-            arm,
+            pushers,
             clock,
             tactile,
             telemetry: TelemetryBus::new(),
@@ -130,7 +142,9 @@ impl PegSim {
             run_started_at: 0.0,
             pushes: PushCounts::default(),
             heading: HeadingTracker::default(),
-            pending: NetPush::default(),
+            last_seen: None,
+            push_truths: Vec::new(),
+            run_start: world_start,
         })
     }
 
@@ -153,12 +167,11 @@ impl PegSim {
     /// pure translation line from the world (ideal) or from the tactile frame. `Ok(None)`:
     /// a frame without a pose.
     fn observe(&mut self) -> Result<Option<(PegObservation, f64)>, String> {
-        let contact = self.arm.tip(self.arm.measured_joints());
+        let contact = self.pushers.measured_tip();
+        let peg = self.config.peg.at_end(self.pushers.active());
         let (pose, heading, confidence) = match self.tactile.as_mut() {
             None => {
-                let heading = self
-                    .config
-                    .peg
+                let heading = peg
                     .ptl_heading(&self.world.pose)
                     .map_err(|e| e.to_string())?;
                 (self.world.pose, heading, 1.0)
@@ -187,12 +200,13 @@ impl PegSim {
                 let Ok(seen) = result else {
                     return Ok(None);
                 };
-                let (pose, heading) = peg_pose_from_tactile(&self.config.peg, contact, &seen);
+                let (pose, heading) = peg_pose_from_tactile(&peg, contact, &seen);
                 (pose, heading, seen.confidence)
             }
         };
         let now = self.now();
         let observation = self.heading.observe(pose, contact, heading, now, 0.0);
+        self.last_seen = Some(pose);
         Ok(Some((observation, confidence)))
     }
 
@@ -264,16 +278,43 @@ impl PegSim {
         if self.paused {
             return self.hold(dt, seen);
         }
-        // The supervisor judges the target on the true pose; the sequencer on what it sees.
-        let (dp, da) = self.world.pose.error_to(&self.reorienter.target());
-        seen.target_error = Some((dp, da.to_degrees()));
+        if self.pushers.transit().is_some() {
+            return self.transit_period(dt, seen);
+        }
+        if self.reorienter.config().strategy != crate::plan::Strategy::MultiPush {
+            // The thesis's strategies stop as soon as the true pose is within the
+            // tolerances, as they always have; multi-push stops where its plan ends, on
+            // what it sees, and the truth is judged then (below).
+            let (dp, da) = self.world.pose.error_to(&self.reorienter.target());
+            seen.target_error = Some((dp, da.to_degrees()));
+        }
         let decision = self.reorienter.update(&observation, dt);
+        let ended = self.reorienter.outcomes().len();
+        self.push_truths.truncate(ended);
+        while self.push_truths.len() < ended {
+            self.push_truths.push(self.world.pose);
+        }
         self.publish_plan_if_new();
         match decision.clone() {
-            Decision::Finished { .. } => return self.supervise(&seen),
+            Decision::Finished { .. } => {
+                // The sequencer stops on what it sees; the supervisor judges the true pose.
+                let (dp, da) = self.world.pose.error_to(&self.reorienter.target());
+                seen.target_error = Some((dp, da.to_degrees()));
+                seen.finished = true;
+                return self.supervise(&seen);
+            }
             Decision::NoPlan(message) => {
                 self.stop_axes();
                 return Some(self.supervisor.stop(StopReason::NoPlan { message }).clone());
+            }
+            Decision::Push { end, .. } if end != self.pushers.active() => {
+                // The other end's pusher takes over: a transit from what the loop sees.
+                let motion = self
+                    .pushers
+                    .begin_transit(&self.config.peg, &observation.pose, end);
+                self.pushes.transits += 1;
+                self.publish_transit(&motion);
+                return self.transit_period(dt, seen);
             }
             Decision::Push {
                 direction,
@@ -282,7 +323,7 @@ impl PegSim {
                 ..
             } => {
                 self.pushes.note(&command);
-                if let Err(e) = self.arm.drive(direction, speed, dt) {
+                if let Err(e) = self.pushers.drive(direction, speed, dt) {
                     seen.board_error = Some(e.to_string());
                     return self.supervise(&seen);
                 }
@@ -305,6 +346,32 @@ impl PegSim {
         self.supervise(&seen)
     }
 
+    /// One control period of a transit: the moving pusher driven toward its waypoint, the
+    /// world run (the peg stays put until the arriving pusher touches it).
+    fn transit_period(&mut self, dt: f64, mut seen: Observations) -> Option<StopReason> {
+        let speed = self.config.reorient.v0;
+        match self.pushers.drive_transit(&mut self.world, speed, dt) {
+            Ok(Some(TransitStep::Phase(motion) | TransitStep::Arrived(motion))) => {
+                self.publish_transit(&motion);
+            }
+            Ok(None) => {}
+            Err(e) => {
+                seen.board_error = Some(e.to_string());
+                return self.supervise(&seen);
+            }
+        }
+        // Holding: the leaving pusher may back off its end without losing anything.
+        if let Err(e) = self.physics(dt, true) {
+            seen.workspace_violation = Some(e.to_string());
+        }
+        self.supervise(&seen)
+    }
+
+    fn publish_transit(&mut self, motion: &crate::runtime::pushers::TransitMotion) {
+        let record = motion.record(self.now());
+        self.telemetry.publish(&Telemetry::Transit(record));
+    }
+
     /// Hold the arm for the period: the world still runs (the axes decelerate).
     fn hold(&mut self, dt: f64, mut seen: Observations) -> Option<StopReason> {
         self.stop_axes();
@@ -323,14 +390,13 @@ impl PegSim {
     fn publish_truth_and_status(&mut self) {
         let now = self.now();
         let pose = self.world.pose;
-        let tip = self.arm.tip(self.arm.true_joints());
-        self.telemetry
-            .publish(&Telemetry::Truth(TruthRecord::of_peg(
-                now,
-                &self.config.peg,
-                &pose,
-                tip,
-            )));
+        let active = self.pushers.active();
+        let idle = self.pushers.true_tip(active.other());
+        let truth = TruthRecord {
+            idle_tip: Some([idle.x, idle.y]),
+            ..TruthRecord::of_peg(now, &self.config.peg, &pose, self.pushers.true_tip(active))
+        };
+        self.telemetry.publish(&Telemetry::Truth(truth));
         if self
             .last_status_at
             .is_some_and(|t| now - t < STATUS_PERIOD_S)
@@ -348,7 +414,7 @@ impl PegSim {
         let status = StatusRecord {
             t: now,
             scanner,
-            board: format!("sim: {:?}", self.arm.lifecycle()).to_lowercase(),
+            board: format!("sim: {}", self.pushers.lifecycle()),
             frames,
             scan_rate_hz: 1.0 / self.config.control_dt,
             latency_median_s: None,
@@ -415,14 +481,9 @@ impl PegSim {
     fn physics(&mut self, dt: f64, holding: bool) -> Result<(), WorldError> {
         let h = dt / self.config.physics_substeps as f64;
         for _ in 0..self.config.physics_substeps {
-            let moved = self.arm.advance(h);
-            let stepped = self.pending.step(
-                &mut self.world,
-                moved,
-                h,
-                holding,
-                self.config.contact_slack_mm,
-            );
+            let stepped =
+                self.pushers
+                    .advance(&mut self.world, h, holding, self.config.contact_slack_mm);
             self.clock.advance(h);
             stepped?;
         }
@@ -435,7 +496,7 @@ impl PegSim {
     }
 
     fn stop_axes(&mut self) {
-        self.arm.stop();
+        self.pushers.stop();
     }
 
     fn supervise(&mut self, seen: &Observations) -> Option<StopReason> {
@@ -463,6 +524,8 @@ impl PegSim {
         self.paused = false;
         self.pushes = PushCounts::default();
         self.run_started_at = self.now();
+        self.run_start = self.world.pose;
+        self.push_truths.clear();
     }
 
     /// The run so far: how it ended (or `Timeout` at the current time if it has not).
@@ -473,12 +536,19 @@ impl PegSim {
             .stopped()
             .cloned()
             .unwrap_or(StopReason::Timeout { after_s: duration });
+        let log = self
+            .reorienter
+            .outcomes()
+            .iter()
+            .enumerate()
+            .map(|(k, o)| PushReport::of(o, self.push_truths.get(k)))
+            .collect();
         RunSummary::of_run(
             reason,
-            &self.world.pose,
-            &self.reorienter.target(),
+            (&self.run_start, &self.world.pose, &self.reorienter.target()),
             duration,
             &self.pushes,
+            log,
         )
     }
 }

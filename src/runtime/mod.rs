@@ -25,6 +25,7 @@ pub mod arm_rig;
 pub mod live;
 pub mod lockstep;
 pub mod pipeline;
+pub mod pushers;
 pub mod scenario;
 pub mod settings;
 pub mod step;

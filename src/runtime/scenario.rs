@@ -60,13 +60,10 @@ impl Default for Scenario {
             // One that the pad allows (runtime::targets): 12° with the centre 5 mm in.
             target: Pose::new(0.5 * side + 5.0, 0.5 * side - 1.0, 12f64.to_radians()),
             reorient: ReorientConfig::default(),
-            // Stop 0.1 inside issue 8's 1 mm and 1° (ReorientConfig's tolerances): the
-            // smooth stop carries the peg on a little after the check.
-            supervisor: SupervisorConfig {
-                position_tolerance_mm: 0.9,
-                angle_tolerance_deg: 0.9,
-                ..SupervisorConfig::default()
-            },
+            // The sequencer stops 0.1 inside 1 mm and 1° on what it sees (ReorientConfig's
+            // tolerances: the smooth stop carries the peg on a little after the check);
+            // the supervisor judges the truth against the criterion itself.
+            supervisor: SupervisorConfig::default(),
             control_dt: 0.01,
             physics_substeps: 5,
             cartesian: CartesianConfig::default(),
@@ -78,17 +75,15 @@ impl Default for Scenario {
     }
 }
 
-/// The target for `seed` in issue 8's range for the run `config` describes (its peg,
-/// start and sequencer settings).
+/// The target for `seed` about the scenario's start, from issue 16's range with no filter
+/// ([`crate::plan::targets`]).
 pub fn seeded_target(
     seed: u64,
     config: &Scenario,
 ) -> Result<Pose, crate::plan::targets::TargetError> {
     crate::plan::targets::seeded_target_in(
         seed,
-        &config.peg,
         &config.start,
-        &config.reorient,
         &crate::plan::targets::TargetSpec::default(),
     )
 }

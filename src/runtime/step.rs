@@ -12,28 +12,97 @@ use crate::telemetry::StopReason;
 use crate::telemetry::bus::TelemetryBus;
 use crate::telemetry::records::{LoopCommand, PlanRecord, Telemetry};
 
+/// A pose for people: mm and degrees.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PoseMmDeg {
+    pub x_mm: f64,
+    pub y_mm: f64,
+    pub angle_deg: f64,
+}
+
+impl From<&Pose> for PoseMmDeg {
+    fn from(p: &Pose) -> Self {
+        Self {
+            x_mm: p.position.x,
+            y_mm: p.position.y,
+            angle_deg: p.angle.to_degrees(),
+        }
+    }
+}
+
+impl std::fmt::Display for PoseMmDeg {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{:.2}, {:.2} mm, {:.2}°",
+            self.x_mm, self.y_mm, self.angle_deg
+        )
+    }
+}
+
+/// One push of a run: which end, what kind, where the plan put the peg and where it went.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PushReport {
+    pub end: crate::world::peg::PegEnd,
+    /// `arc` or `axial`.
+    pub kind: &'static str,
+    pub predicted: PoseMmDeg,
+    /// What the loop saw when the push ended.
+    pub estimated: PoseMmDeg,
+    /// The true pose then (simulations only).
+    pub achieved: Option<PoseMmDeg>,
+    /// Ended early: the contact left the replan bound.
+    pub cut_short: bool,
+}
+
+impl PushReport {
+    /// The report of `outcome`, with the true pose `truth` when known.
+    pub fn of(outcome: &crate::plan::sequencer::PushOutcome, truth: Option<&Pose>) -> Self {
+        Self {
+            end: outcome.end,
+            kind: if outcome.arc { "arc" } else { "axial" },
+            predicted: (&outcome.predicted).into(),
+            estimated: (&outcome.estimated).into(),
+            achieved: truth.map(Into::into),
+            cut_short: outcome.cut_short,
+        }
+    }
+}
+
 /// The summary a headless run prints.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunSummary {
     pub reached: bool,
+    pub start: PoseMmDeg,
+    pub target: PoseMmDeg,
+    /// The seed that drew the target, when no target was given.
+    pub target_seed: Option<u64>,
     pub final_error: FinalError,
     pub duration_s: f64,
     pub max_abs_theta_deg: f64,
     pub saturated_fraction: f64,
+    /// Pushes that ended (each in `push_log`) and transits between the ends.
+    pub pushes: usize,
+    pub transits: u64,
+    pub push_log: Vec<PushReport>,
     pub stop_reason: StopReason,
 }
 
 impl RunSummary {
-    /// The summary of a run that ended for `reason` with the peg at `pose`.
+    /// The summary of a run from `start` that ended for `reason` with the peg at `pose`,
+    /// its pushes `push_log`.
     pub fn of_run(
         reason: StopReason,
-        pose: &Pose,
-        target: &Pose,
+        (start, pose, target): (&Pose, &Pose, &Pose),
         duration_s: f64,
         pushes: &PushCounts,
+        push_log: Vec<PushReport>,
     ) -> Self {
         RunSummary {
             reached: matches!(reason, StopReason::TargetReached { .. }),
+            start: start.into(),
+            target: target.into(),
+            target_seed: None,
             final_error: FinalError {
                 x_mm: target.position.x - pose.position.x,
                 y_mm: target.position.y - pose.position.y,
@@ -46,6 +115,9 @@ impl RunSummary {
             } else {
                 0.0
             },
+            pushes: push_log.len(),
+            transits: pushes.transits,
+            push_log,
             stop_reason: reason,
         }
     }
@@ -58,6 +130,8 @@ pub struct PushCounts {
     pub saturated: u64,
     /// The largest |θ| commanded (rad).
     pub max_theta: f64,
+    /// Transits between the ends.
+    pub transits: u64,
 }
 
 impl PushCounts {

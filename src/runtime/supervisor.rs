@@ -55,6 +55,9 @@ pub struct Observations {
     pub board_error: Option<String>,
     pub workspace_violation: Option<String>,
     pub emergency_stop: bool,
+    /// The sequencer says the peg is at the target (from its estimate): with the true
+    /// `target_error` outside the tolerances the run stops as missed.
+    pub finished: bool,
 }
 
 /// The supervisor's state.
@@ -150,6 +153,12 @@ impl Supervisor {
             && da.abs() <= c.angle_tolerance_deg
         {
             Some(StopReason::TargetReached {
+                position_error_mm: dp,
+                angle_error_deg: da,
+            })
+        } else if seen.finished {
+            let (dp, da) = seen.target_error.unwrap_or((f64::NAN, f64::NAN));
+            Some(StopReason::TargetMissed {
                 position_error_mm: dp,
                 angle_error_deg: da,
             })

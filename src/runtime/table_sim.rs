@@ -154,6 +154,7 @@ impl TableRun {
                 t: s.t,
                 pose: [s.tip[0], s.tip[1], s.heading],
                 tip: s.tip,
+                end: crate::world::peg::PegEnd::Minus,
                 phi: s.phi,
                 d: s.d,
                 h: s.h,
@@ -169,6 +170,7 @@ impl TableRun {
                 latency_s: None,
             }));
             out.push(Telemetry::Truth(TruthRecord {
+                idle_tip: None,
                 t: s.t,
                 pose: s.pose,
                 tip: s.contact,

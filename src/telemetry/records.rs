@@ -33,6 +33,7 @@ pub enum Telemetry {
     Truth(TruthRecord),
     Status(StatusRecord),
     Stopped(StoppedRecord),
+    Transit(TransitRecord),
 }
 
 impl Telemetry {
@@ -46,6 +47,7 @@ impl Telemetry {
             Telemetry::Truth(r) => r.t,
             Telemetry::Status(r) => r.t,
             Telemetry::Stopped(r) => r.t,
+            Telemetry::Transit(r) => r.t,
         }
     }
 }
@@ -220,6 +222,9 @@ pub struct CycleRecord {
     pub pose: [f64; 3],
     /// The contact (the arm's tip from its encoders), mm.
     pub tip: [f64; 2],
+    /// The end pushed (recordings made before there were two are of the −x end).
+    #[serde(default)]
+    pub end: crate::world::peg::PegEnd,
     /// φ (rad), d (mm), h (mm·s) of eqs. 6.5–6.7.
     pub phi: f64,
     pub d: f64,
@@ -255,6 +260,7 @@ impl CycleRecord {
         latency_s: Option<f64>,
     ) -> Option<Self> {
         let Decision::Push {
+            end,
             direction,
             speed,
             state,
@@ -271,6 +277,7 @@ impl CycleRecord {
             t,
             pose: pose_array(&seen.pose),
             tip: [tip.x, tip.y],
+            end: *end,
             phi: state.phi,
             d: state.d,
             h: *h,
@@ -361,8 +368,12 @@ impl PlanRecord {
 pub struct TruthRecord {
     pub t: f64,
     pub pose: [f64; 3],
-    /// The pusher's true position (mm).
+    /// The pusher's true position (mm): the active one's.
     pub tip: [f64; 2],
+    /// The other pusher's true position (rigs with a pusher at each end; recordings made
+    /// before them have none).
+    #[serde(default)]
+    pub idle_tip: Option<[f64; 2]>,
     /// The peg's outline (its corners, counter-clockwise, pad frame).
     pub outline: Vec<[f64; 2]>,
 }
@@ -374,9 +385,51 @@ impl TruthRecord {
             t,
             pose: pose_array(pose),
             tip: [tip.x, tip.y],
+            idle_tip: None,
             outline: peg.outline(pose).iter().map(|p| [p.x, p.y]).collect(),
         }
     }
+}
+
+/// Where a transit between the ends is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TransitPhase {
+    /// The pusher that pushed backs off to its park point.
+    Retract,
+    /// The other pusher travels to its approach point.
+    Travel,
+    /// It approaches its end's contact.
+    Approach,
+    /// It is at its end: the loop pushes with it from now on.
+    Arrived,
+}
+
+impl TransitPhase {
+    pub fn name(self) -> &'static str {
+        match self {
+            TransitPhase::Retract => "retract",
+            TransitPhase::Travel => "travel",
+            TransitPhase::Approach => "approach",
+            TransitPhase::Arrived => "arrived",
+        }
+    }
+}
+
+/// A phase of a transit began: the push is being handed from one end's pusher to the
+/// other's (published at each phase; the waypoints come from the estimated pose).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TransitRecord {
+    pub t: f64,
+    pub from: crate::world::peg::PegEnd,
+    pub to: crate::world::peg::PegEnd,
+    pub phase: TransitPhase,
+    /// Where the leaving pusher parks (mm, pad frame).
+    pub park: [f64; 2],
+    /// Where the arriving pusher starts its approach.
+    pub approach: [f64; 2],
+    /// The arriving end's contact as estimated.
+    pub contact: [f64; 2],
 }
 
 /// The loop's health, published about every 100 ms.

@@ -12,6 +12,12 @@ pub enum StopReason {
         position_error_mm: f64,
         angle_error_deg: f64,
     },
+    /// The loop finished where its estimate put the peg at the target, but the true pose
+    /// is outside the tolerances (the estimate's error; a simulation's truth tells).
+    TargetMissed {
+        position_error_mm: f64,
+        angle_error_deg: f64,
+    },
     /// The tactile image shows no contact for several frames in a row.
     LostContact { frames: u32 },
     /// The pose estimate stayed below the confidence floor for several frames.
@@ -43,6 +49,14 @@ impl std::fmt::Display for StopReason {
             } => write!(
                 f,
                 "target reached ({position_error_mm:.3} mm, {angle_error_deg:.3}° from it)"
+            ),
+            StopReason::TargetMissed {
+                position_error_mm,
+                angle_error_deg,
+            } => write!(
+                f,
+                "target missed: the estimate reached it, the true pose is \
+                 {position_error_mm:.3} mm, {angle_error_deg:.3}° from it"
             ),
             StopReason::LostContact { frames } => {
                 write!(f, "lost contact: no contact in {frames} frames")

@@ -62,8 +62,9 @@ pub enum Recording {
     On(String),
 }
 
-/// The strategies `s` cycles through.
-pub const STRATEGIES: [Strategy; 4] = [
+/// The strategies `s` cycles through: multi-push (the default, both ends) first.
+pub const STRATEGIES: [Strategy; 5] = [
+    Strategy::MultiPush,
     Strategy::Tangent,
     Strategy::Bisect,
     Strategy::Peg3,

@@ -6,7 +6,8 @@ use std::collections::VecDeque;
 use super::words::{stop_badge, stop_sentence};
 use crate::telemetry::Telemetry;
 use crate::telemetry::records::{
-    CycleRecord, FrameRecord, PlanRecord, PoseRecord, StatusRecord, StoppedRecord, TruthRecord,
+    CycleRecord, FrameRecord, PlanRecord, PoseRecord, StatusRecord, StoppedRecord, TransitPhase,
+    TransitRecord, TruthRecord,
 };
 
 /// Seconds of history kept for the time-history charts (their widest window).
@@ -36,6 +37,8 @@ pub struct LoopPicture {
     pub plan: Option<PlanRecord>,
     pub truth: Option<TruthRecord>,
     pub status: Option<StatusRecord>,
+    /// The transit between the ends under way (cleared when the pusher arrives).
+    pub transit: Option<TransitRecord>,
     /// The stop, while the loop is stopped (cleared when it runs again).
     pub stopped: Option<StoppedRecord>,
     pub history: VecDeque<HistoryPoint>,
@@ -82,6 +85,9 @@ impl LoopPicture {
             Telemetry::Stopped(r) => {
                 self.last_stop_t = Some(r.t);
                 self.stopped = Some(r);
+            }
+            Telemetry::Transit(r) => {
+                self.transit = (r.phase != TransitPhase::Arrived).then_some(r);
             }
         }
     }

@@ -1,6 +1,7 @@
 //! The top-down view of the pad: its outline, the planned arcs (each step's peg-centre
 //! path), the contact's path, the peg's outline at intervals (faint) and now (bright), and
-//! the target pose (a cross with its axis). Pad row 0 is at the top, as in the heat maps.
+//! the target pose (a cross with its axis), the two pushers (P pushing, p waiting) and a
+//! transit's path between them. Pad row 0 is at the top, as in the heat maps.
 
 use ratatui::style::{Color, Style};
 use ratatui::symbols::Marker;
@@ -11,8 +12,13 @@ use ratatui::widgets::canvas::{Canvas, Context, Line as CanvasLine, Points};
 use super::app::App;
 use crate::tactile::image::PAD_SIZE_MM;
 
-/// The view's extent beyond the pad (mm): the peg protrudes 10 mm each side.
-const MARGIN_MM: f64 = 24.0;
+/// The view's extent beyond the pad (mm): the peg protrudes 10 mm each side, and the
+/// waiting pusher parks 12 mm beyond its end.
+const MARGIN_MM: f64 = 28.0;
+
+/// The pushers' colour, and a transit's.
+const PUSHER: Color = Color::Red;
+const TRANSIT: Color = Color::Yellow;
 
 /// A pad point on the canvas (y flipped so that row 0 is at the top).
 fn at(p: [f64; 2]) -> (f64, f64) {
@@ -49,6 +55,8 @@ fn legend(plain: bool) -> Line<'static> {
         (Color::Green, "contact path"),
         (ESTIMATE, "E peg est."),
         (Color::Magenta, "T target"),
+        (PUSHER, "P/p pusher"),
+        (TRANSIT, "transit"),
     ];
     let mut spans = vec![Span::raw(" ")];
     for (colour, name) in items {
@@ -86,6 +94,22 @@ pub fn top_down(app: &App) -> Canvas<'_, impl Fn(&mut Context<'_>) + '_> {
             }
             if let Some(truth) = &shown.truth {
                 polyline(ctx, &truth.outline, true, Color::White);
+            }
+            if let Some(truth) = &shown.truth {
+                let (x, y) = at(truth.tip);
+                ctx.print(x, y, Span::styled("P", Style::default().fg(PUSHER)));
+                if let Some(idle) = truth.idle_tip {
+                    let (x, y) = at(idle);
+                    ctx.print(x, y, Span::styled("p", Style::default().fg(PUSHER)));
+                }
+            }
+            // The arriving pusher's approach, and where the leaving one parks.
+            if let Some(t) = &shown.transit {
+                segment(ctx, t.approach, t.contact, TRANSIT);
+                ctx.draw(&Points {
+                    coords: &[at(t.park), at(t.approach)],
+                    color: TRANSIT,
+                });
             }
             let path: Vec<(f64, f64)> = shown.contact_path.iter().map(|p| at(*p)).collect();
             ctx.draw(&Points {

@@ -17,6 +17,14 @@ pub fn stop_sentence(reason: &StopReason, took_s: Option<f64>) -> String {
             "target reached{took} — {position_error_mm:.2} mm, {:.2}° off; {retry}",
             angle_error_deg.abs()
         ),
+        StopReason::TargetMissed {
+            position_error_mm,
+            angle_error_deg,
+        } => format!(
+            "stopped{took} where the estimate put the peg at the target, but it is truly \
+             {position_error_mm:.2} mm, {:.2}° off (the estimate's error); {retry}",
+            angle_error_deg.abs()
+        ),
         StopReason::LostContact { frames } => format!(
             "stopped{took}: the sensor saw no contact for {frames} frames in a row — is the \
              peg still in the grasp? {retry}"

@@ -38,6 +38,8 @@ pub enum WorldError {
     NonFinite,
     #[error("the pusher has entered the grasp: the contact point is on the pad")]
     PusherInGrasp,
+    #[error("collision: {0}")]
+    PusherCollision(String),
     #[error("body configuration: {0}")]
     BadConfig(String),
     #[error("mechanics: {0}")]

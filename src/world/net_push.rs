@@ -21,6 +21,12 @@ pub struct NetPush {
 }
 
 impl NetPush {
+    /// A pusher that has just captured the body with its tip `moved` past the contact
+    /// over the last `since` seconds: the next step passes that on.
+    pub fn carrying(moved: Vec2, since: f64) -> Self {
+        Self { moved, since }
+    }
+
     /// The tip moved by `displacement` over `dt` (s): move `world` by the net push, if
     /// there is one. `slack_mm`: how far the pusher may back off before contact is lost.
     pub fn step<B: SlidingBody>(

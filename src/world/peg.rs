@@ -1,5 +1,5 @@
 //! The in-grasp peg (thesis §5.4, §7.3.4): a peg held across the tactile pad of one jaw,
-//! pushed at its protruding end by the arm's V-notch. The contact region is the peg's
+//! pushed at a protruding end by a V-notch (the rig has one pusher at each end). The contact region is the peg's
 //! footprint clipped to the pad, so it shrinks and shifts as the peg slides; the grip
 //! load spreads uniformly over it (or as the pressure model says).
 
@@ -25,9 +25,12 @@ pub enum PegContact {
 /// Which end of the peg the pusher pushes: the −x end (today's contact, pushing moves the
 /// peg along +x, into the grasp from that side) or the +x end (the mirror image: pushing
 /// moves it along −x).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum PegEnd {
+    #[default]
     Minus,
     Plus,
 }
@@ -64,6 +67,10 @@ pub struct InGraspPeg {
     /// The grip's normal load on the pad (N), spread over the footprint on the pad.
     pub grip_load_n: f64,
     pub contact: PegContact,
+    /// The end the pusher is at: [`Self::contact`] is on this end (the −x end's contact
+    /// mirrored through the peg's mid-plane for the +x end). The rig has a pusher at each
+    /// end (docs/arm.md); the world switches this when the other one takes over.
+    pub end: PegEnd,
     pub pressure: PressureModel,
 }
 
@@ -76,6 +83,7 @@ impl Default for InGraspPeg {
             length_mm: 76.2,
             grip_load_n: 68.947_572_9e-3 * 6.35 * pad_side(),
             contact: PegContact::End,
+            end: PegEnd::Minus,
             pressure: PressureModel::default(),
         }
     }
@@ -128,13 +136,29 @@ impl InGraspPeg {
         band: (f64, f64),
         delta: Option<f64>,
     ) -> Result<PushGeometry, WorldError> {
-        self.push_geometry_of(PegEnd::Minus, pose, band, delta)
+        self.push_geometry_of(self.end, pose, band, delta)
     }
 
-    /// Where the pusher touches `end` (peg frame): [`SlidingBody::contact_local`] for the
-    /// −x end, its mirror image through the peg's mid-plane x = 0 for the +x end.
+    /// This peg pushed at `end`.
+    pub fn at_end(self, end: PegEnd) -> Self {
+        Self { end, ..self }
+    }
+
+    /// The −x end's contact (peg frame): the middle of the end or a corner of it.
+    fn minus_contact_local(&self) -> Vec2 {
+        let x = -0.5 * self.length_mm;
+        match self.contact {
+            PegContact::End => Vec2::new(x, 0.0),
+            PegContact::Corner(side) => {
+                Vec2::new(x, 0.5 * self.width_mm * f64::from(side.signum()))
+            }
+        }
+    }
+
+    /// Where the pusher touches `end` (peg frame): the −x end's contact, or its mirror
+    /// image through the peg's mid-plane x = 0 for the +x end.
     pub fn end_contact_local(&self, end: PegEnd) -> Vec2 {
-        let c = self.contact_local();
+        let c = self.minus_contact_local();
         Vec2::new(end.sign() * c.x.abs(), c.y)
     }
 
@@ -206,17 +230,12 @@ impl SlidingBody for InGraspPeg {
     }
 
     fn contact_local(&self) -> Vec2 {
-        let x = -0.5 * self.length_mm;
-        match self.contact {
-            PegContact::End => Vec2::new(x, 0.0),
-            PegContact::Corner(side) => {
-                Vec2::new(x, 0.5 * self.width_mm * f64::from(side.signum()))
-            }
-        }
+        self.end_contact_local(self.end)
     }
 
+    /// Into the peg from the pushed end: +x at the −x end, −x at the +x end.
     fn push_normal_local(&self) -> Vec2 {
-        Vec2::new(1.0, 0.0)
+        Vec2::new(-self.end.sign(), 0.0)
     }
 
     /// The pusher cannot enter the jaw: the contact must stay off the open pad.

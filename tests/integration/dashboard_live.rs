@@ -215,19 +215,20 @@ fn s_asks_for_the_strategy_after_the_one_in_force_and_shows_it_asked() {
     let mut sim = sim();
     let mut app = App::live(false, "calibration.toml");
     feed(&mut app, run(&mut sim, 5));
-    // In force: one-step (the last of the cycle); s asks for tangent arcs, s again bisection.
+    // In force: one-step (the last of the cycle); s asks for multi-push (the first), s
+    // again tangent arcs.
+    assert_eq!(
+        app.handle_key(key(KeyCode::Char('s'))),
+        vec![Effect::Send(LoopCommand::SetStrategy(Strategy::MultiPush))]
+    );
     assert_eq!(
         app.handle_key(key(KeyCode::Char('s'))),
         vec![Effect::Send(LoopCommand::SetStrategy(Strategy::Tangent))]
     );
-    assert_eq!(
-        app.handle_key(key(KeyCode::Char('s'))),
-        vec![Effect::Send(LoopCommand::SetStrategy(Strategy::Bisect))]
-    );
     let shown = screen(&app);
     assert!(shown.contains("strategy one-step"), "{shown}");
     assert!(
-        shown.contains("asked    strategy arc-bisection (from the next plan)"),
+        shown.contains("asked    strategy tangent-arcs (from the next plan)"),
         "{shown}"
     );
 }

@@ -234,14 +234,30 @@ fn without_a_target_the_seed_picks_one_and_the_same_seed_repeats_the_run() {
 #[test]
 fn the_same_seed_over_the_emulators_on_ptys_ends_like_the_simulation() {
     // The sensor and board emulators served on pseudo-terminals in the process, read
-    // through the serial scanner and board, in real time; against the lockstep run.
-    let (lockstep, _) = summary(&["run", "--headless", "--json", "--seed", "2"]);
+    // through the serial scanner and board, in real time; against the lockstep run, both
+    // with tangent arcs at the −x end (the pipeline drives one pusher) to the default
+    // scenario's target.
+    let (lockstep, _) = summary(&[
+        "run",
+        "--headless",
+        "--json",
+        "--seed",
+        "2",
+        "--target",
+        "32.94,26.94,12",
+        "--strategy",
+        "tangent",
+    ]);
     let (serial, code) = summary(&[
         "run",
         "--headless",
         "--json",
         "--seed",
         "2",
+        "--target",
+        "32.94,26.94,12",
+        "--strategy",
+        "tangent",
         "--sensor",
         "emulated",
         "--board",
@@ -266,6 +282,10 @@ fn a_sensor_hung_up_mid_run_is_a_stated_stop() {
         "--json",
         "--seed",
         "2",
+        "--target",
+        "32.94,26.94,12",
+        "--strategy",
+        "tangent",
         "--sensor",
         "emulated:hangup=0.4",
         "--board",

@@ -165,8 +165,8 @@ fn the_tactile_loop_pushes_the_peg_to_a_target_along_its_axis() {
 }
 
 /// Counts of each kind of record, in the order of `Telemetry`'s variants.
-fn kinds(records: &[Telemetry]) -> [usize; 7] {
-    let mut n = [0; 7];
+fn kinds(records: &[Telemetry]) -> [usize; 8] {
+    let mut n = [0; 8];
     for r in records {
         n[match r {
             Telemetry::Frame(_) => 0,
@@ -176,6 +176,7 @@ fn kinds(records: &[Telemetry]) -> [usize; 7] {
             Telemetry::Truth(_) => 4,
             Telemetry::Status(_) => 5,
             Telemetry::Stopped(_) => 6,
+            Telemetry::Transit(_) => 7,
         }] += 1;
     }
     n
@@ -184,7 +185,16 @@ fn kinds(records: &[Telemetry]) -> [usize; 7] {
 #[test]
 fn a_tactile_run_publishes_every_stage_and_one_stop() {
     let (summary, records) = tactile_axial_push(7);
-    let [frames, poses, cycles, plans, truths, status, stops] = kinds(&records);
+    let [
+        frames,
+        poses,
+        cycles,
+        plans,
+        truths,
+        status,
+        stops,
+        _transits,
+    ] = kinds(&records);
     assert_eq!(stops, 1, "{summary:?}");
     assert_eq!(frames, poses, "one pose record per frame");
     assert!(

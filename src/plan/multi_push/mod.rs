@@ -12,7 +12,7 @@
 //! turn; axial pushes move it along the axis.
 //!
 //! **Cost** (seconds): the contact's path over all pushes at the pushing speed, plus the
-//! transits — a transit (retract, travel round the peg, approach) each time the pushed end
+//! transits — a transit (one pusher retracts, the other approaches) each time the pushed end
 //! changes, and before the first push if the pusher waits at the other end
 //! ([`TransitModel`]).
 //!
@@ -40,17 +40,23 @@ use crate::mechanics::PushGeometry;
 use crate::world::WorldError;
 use crate::world::peg::{InGraspPeg, PegEnd};
 
-/// How the pusher moves from one end to the other between pushes.
+/// How the rig changes the pushed end between pushes.
 ///
-/// A transit backs off `retract_mm` along the push, travels to the other end's approach
-/// point, `retract_mm` behind it, on a path `detour_factor` times the straight chord
-/// between the two (π/2: a half circle over the chord, clear of the peg and the jaws),
-/// and approaches; all at `speed_mm_s`, plus `overhead_s` to settle. The approach points
-/// are fixed in the peg frame, so every transit of a peg takes the same time.
+/// The rig has a pusher at each end (one prismatic–revolute arm cannot push both ends:
+/// docs/arm.md). A transit: the pusher in contact backs off `retract_mm` along its push
+/// and parks there; the other travels from where it parked to its approach point,
+/// `retract_mm` behind its end's contact along that end's push, and approaches the end;
+/// all at `speed_mm_s`, plus `overhead_s` to settle. The planner counts the retract and
+/// the approach (the idle pusher's travel is the distance its end moved since it parked,
+/// a few mm, and is left out), so every transit takes the same time:
+/// 2 · `retract_mm` / `speed_mm_s` + `overhead_s` (2.2 s by default).
+///
+/// The park distance keeps the idle pusher clear of its end while the other end pushes
+/// the peg toward it: the pad lets a push carry the peg at most ≈ 7.2 mm along its axis
+/// (docs/planning.md's axial room), so 12 mm leaves it ≥ 4.8 mm clear.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TransitModel {
     pub retract_mm: f64,
-    pub detour_factor: f64,
     pub speed_mm_s: f64,
     pub overhead_s: f64,
 }
@@ -58,11 +64,17 @@ pub struct TransitModel {
 impl Default for TransitModel {
     fn default() -> Self {
         Self {
-            retract_mm: 5.0,
-            detour_factor: std::f64::consts::FRAC_PI_2,
+            retract_mm: 12.0,
             speed_mm_s: 20.0,
             overhead_s: 1.0,
         }
+    }
+}
+
+impl TransitModel {
+    /// The time (s) of one transit.
+    pub fn duration_s(&self) -> f64 {
+        2.0 * self.retract_mm / self.speed_mm_s + self.overhead_s
     }
 }
 
@@ -233,13 +245,13 @@ impl MultiPushRequest {
         self.limits.validate()?;
         let c = &self.config;
         let t = &c.transit;
-        let positive = [c.push_speed_mm_s, t.speed_mm_s, t.detour_factor];
+        let positive = [c.push_speed_mm_s, t.speed_mm_s];
         let non_negative = [t.retract_mm, t.overhead_s];
         if !positive.iter().all(|v| v.is_finite() && *v > 0.0)
             || !non_negative.iter().all(|v| v.is_finite() && *v >= 0.0)
         {
             return Err(PlanError::BadConfig(format!(
-                "speeds and the detour factor must be positive, retract and overhead ≥ 0: {c:?}"
+                "speeds must be positive, retract and overhead ≥ 0: {c:?}"
             )));
         }
         let g = &c.grid;
@@ -307,13 +319,12 @@ impl MultiPushRequest {
         Some(self.transit_between(&minus, &plus).1)
     }
 
-    /// The approach points (peg frame) and the time of a transit.
+    /// Where the pusher leaving `from` parks and where the one arriving at `to` starts
+    /// its approach (peg frame), and the time of the transit.
     fn transit_between(&self, from: &PushGeometry, to: &PushGeometry) -> ((Vec2, Vec2), f64) {
         let t = &self.config.transit;
         let approach = |g: &PushGeometry| g.contact - g.ptl() * t.retract_mm;
-        let (a, b) = (approach(from), approach(to));
-        let length = 2.0 * t.retract_mm + t.detour_factor * (b - a).norm();
-        ((a, b), length / t.speed_mm_s + t.overhead_s)
+        ((approach(from), approach(to)), t.duration_s())
     }
 }
 
@@ -324,8 +335,8 @@ pub struct Transit {
     pub to: PegEnd,
     /// The peg's pose during the transit.
     pub at: Pose,
-    /// Where the pusher leaves and where it arrives (pad frame): `retract_mm` behind each
-    /// end's contact along its push.
+    /// Where the leaving pusher parks and where the arriving one starts its approach (pad
+    /// frame): `retract_mm` behind each end's contact along its push.
     pub from_point: Vec2,
     pub to_point: Vec2,
     pub duration_s: f64,

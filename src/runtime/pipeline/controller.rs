@@ -33,6 +33,7 @@ use crate::telemetry::records::{
     TruthRecord,
 };
 use crate::world::peg::InGraspPeg;
+use crate::world::peg::PegEnd;
 
 /// Control periods without a frame after which the arm is held.
 pub const HOLD_AFTER_PERIODS: f64 = 2.5;
@@ -330,6 +331,18 @@ impl Controller {
                 });
             }
             Decision::Push {
+                end: PegEnd::Plus, ..
+            } => {
+                // One board, one pusher: the −x end's (the simulation has both).
+                self.hold();
+                self.p.supervisor.stop(StopReason::NoPlan {
+                    message: "the plan pushes the +x end, and the real-time pipeline drives \
+                              one pusher (the −x end's): plan with --strategy tangent on \
+                              devices"
+                        .into(),
+                });
+            }
+            Decision::Push {
                 direction,
                 speed,
                 command,
@@ -448,12 +461,19 @@ impl Controller {
             .map(|t| t.pose)
             .or(self.last_seen)
             .unwrap_or(self.p.start);
+        let log = self
+            .p
+            .reorienter
+            .outcomes()
+            .iter()
+            .map(|o| crate::runtime::step::PushReport::of(o, None))
+            .collect();
         RunSummary::of_run(
             reason,
-            &pose,
-            &self.p.reorienter.target(),
+            (&self.p.start, &pose, &self.p.reorienter.target()),
             now,
             &self.pushes,
+            log,
         )
     }
 }
