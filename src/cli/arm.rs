@@ -8,6 +8,7 @@ use reorient::arm::cartesian::{CartesianConfig, CartesianVelocityController};
 use reorient::arm::kinematics::{ArmGeometry, JointPositions, JointRange};
 use serde_json::{Value, json};
 
+use super::output::outln;
 use super::parse::{finite_number, point};
 
 /// Forward kinematics, inverse kinematics and Jacobians of the prismatic–revolute arm.
@@ -36,7 +37,7 @@ pub struct ArmArgs {
 #[derive(Debug, Args)]
 pub struct GeometryArgs {
     /// Revolute link length R (mm).
-    #[arg(long, global = true, value_name = "MM", default_value = "100", value_parser = finite_number)]
+    #[arg(long, global = true, value_name = "MM", default_value = "100", value_parser = finite_number, allow_hyphen_values = true)]
     pub link_length: f64,
     /// Prismatic travel MIN,MAX (mm).
     #[arg(long, global = true, value_name = "MIN,MAX", default_value = "0,250", value_parser = point, allow_hyphen_values = true)]
@@ -71,7 +72,7 @@ pub enum ArmCommand {
         #[arg(long, value_parser = finite_number, allow_hyphen_values = true)]
         theta: f64,
         /// Singular margin around ±90° (degrees) for the controller's policy report.
-        #[arg(long, value_name = "DEG", default_value = "10", value_parser = finite_number)]
+        #[arg(long, value_name = "DEG", default_value = "10", value_parser = finite_number, allow_hyphen_values = true)]
         margin: f64,
     },
 }
@@ -85,7 +86,7 @@ pub fn run(args: &ArmArgs) -> Result<()> {
         ArmCommand::Jacobian { theta, margin } => jacobian_report(&geometry, *theta, *margin)?,
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_text(&report, 0);
     }
@@ -187,26 +188,26 @@ fn jacobian_report(geometry: &ArmGeometry, theta_deg: f64, margin_deg: f64) -> R
 fn print_text(value: &Value, indent: usize) {
     let pad = " ".repeat(indent);
     let Value::Object(map) = value else {
-        println!("{pad}{value}");
+        outln!("{pad}{value}");
         return;
     };
     for (key, field) in map {
         match field {
             Value::Array(rows) if rows.iter().all(Value::is_object) => {
-                println!("{pad}{key}:");
+                outln!("{pad}{key}:");
                 for row in rows {
                     print_text(row, indent + 2);
-                    println!();
+                    outln!();
                 }
             }
             Value::Array(rows) if rows.iter().all(Value::is_array) => {
-                println!("{pad}{key}:");
+                outln!("{pad}{key}:");
                 for row in rows {
-                    println!("{pad}  {row}");
+                    outln!("{pad}  {row}");
                 }
             }
-            Value::Null => println!("{pad}{key}: (singular)"),
-            other => println!("{pad}{key}: {other}"),
+            Value::Null => outln!("{pad}{key}: (singular)"),
+            other => outln!("{pad}{key}: {other}"),
         }
     }
 }

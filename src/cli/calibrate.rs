@@ -119,7 +119,12 @@ pub struct CommonArgs {
     #[arg(long, default_value = "sim", value_name = "SPEC")]
     pub sensor: String,
     /// Seed of the simulated array's gain spread and read noise (sim, parallel:sim).
-    #[arg(long, default_value_t = 0, value_name = "N")]
+    #[arg(
+        long,
+        default_value_t = 0,
+        value_name = "N",
+        allow_hyphen_values = true
+    )]
     pub seed: u64,
     /// Write the calibration to FILE (TOML).
     #[arg(long, value_name = "FILE")]
@@ -138,23 +143,48 @@ pub struct ThresholdArgs {
     #[arg(long, value_name = "METHOD", value_parser = parse_method)]
     pub method: MethodArg,
     /// otsu: frames to pool.
-    #[arg(long, default_value_t = 20, value_name = "N")]
+    #[arg(
+        long,
+        default_value_t = 20,
+        value_name = "N",
+        allow_hyphen_values = true
+    )]
     pub frames: usize,
     /// Frames per second to ask for.
-    #[arg(long, default_value_t = 1000, value_name = "HZ")]
+    #[arg(
+        long,
+        default_value_t = 1000,
+        value_name = "HZ",
+        allow_hyphen_values = true
+    )]
     pub rate: u16,
     /// sweep: the first level.
-    #[arg(long, default_value_t = 1, value_name = "LEVEL")]
+    #[arg(
+        long,
+        default_value_t = 1,
+        value_name = "LEVEL",
+        allow_hyphen_values = true
+    )]
     pub from: u8,
     /// sweep: the last level.
-    #[arg(long, default_value_t = 254, value_name = "LEVEL")]
+    #[arg(
+        long,
+        default_value_t = 254,
+        value_name = "LEVEL",
+        allow_hyphen_values = true
+    )]
     pub to: u8,
     /// sweep: frames averaged at each level.
-    #[arg(long, default_value_t = 1, value_name = "N")]
+    #[arg(
+        long,
+        default_value_t = 1,
+        value_name = "N",
+        allow_hyphen_values = true
+    )]
     pub frames_per_level: usize,
     /// sweep: the largest relative area change per level inside a plateau.
     #[arg(long, default_value_t = DEFAULT_PLATEAU_TOLERANCE, value_name = "FRACTION",
-          value_parser = super::parse::finite_number)]
+          value_parser = super::parse::finite_number, allow_hyphen_values = true)]
     pub tolerance: f64,
     #[command(flatten)]
     pub common: CommonArgs,
@@ -162,12 +192,15 @@ pub struct ThresholdArgs {
 
 #[derive(Debug, Args)]
 pub struct CreepArgs {
-    /// Length of the hold test, s (device time; virtual for sim).
+    /// Length of the hold test, s (device time; virtual for sim), in (0, 7200]; with
+    /// --rate, at most 18000 frames in all (each loaded taxel's samples are kept for the
+    /// fit).
     #[arg(long, default_value_t = 900.0, value_name = "S",
-          value_parser = super::parse::finite_number)]
+          value_parser = super::parse::finite_number, allow_hyphen_values = true)]
     pub duration: f64,
-    /// Frames per second during the hold (early samples fix τ: keep it ≥ 1).
-    #[arg(long, default_value_t = 1, value_name = "HZ")]
+    /// Frames per second during the hold, in 1..=1000 (early samples fix τ: keep it ≥ 1).
+    #[arg(long, default_value_t = 1, value_name = "HZ",
+          value_parser = clap::value_parser!(u16).range(1..=1000), allow_hyphen_values = true)]
     pub rate: u16,
     /// Also fit each taxel's own creep coefficient.
     #[arg(long, conflicts_with = "comparator")]
@@ -183,7 +216,8 @@ pub struct CreepArgs {
         long,
         value_delimiter = ',',
         default_value = "40,80,160,240",
-        value_name = "L,L,.."
+        value_name = "L,L,..",
+        allow_hyphen_values = true
     )]
     pub levels: Vec<u8>,
     #[command(flatten)]
@@ -391,10 +425,18 @@ fn threshold(args: &ThresholdArgs) -> anyhow::Result<()> {
 
 fn creep(args: &CreepArgs) -> anyhow::Result<()> {
     let common = &args.common;
-    if args.duration.is_nan() || args.duration <= 0.0 {
+    if !(args.duration > 0.0 && args.duration <= MAX_HOLD_S) {
         bail!(
-            "--duration must be a positive number of seconds, got {}",
+            "--duration must be in (0, {MAX_HOLD_S}] s, got {}",
             args.duration
+        );
+    }
+    let frames = args.duration * f64::from(args.rate);
+    if frames > MAX_HOLD_FRAMES {
+        bail!(
+            "--duration {} s at --rate {} Hz is {frames} frames; at most {MAX_HOLD_FRAMES} are kept for the fit",
+            args.duration,
+            args.rate
         );
     }
     if args.comparator && args.levels.is_empty() {
@@ -417,6 +459,12 @@ fn creep(args: &CreepArgs) -> anyhow::Result<()> {
     report.insert("growth_over_hold".into(), growth.into());
     finish(common, &hello, report, &text, |c| c.creep = section.clone())
 }
+
+/// The longest hold test (s): two hours, eight times the thesis's 15 minutes.
+const MAX_HOLD_S: f64 = 7200.0;
+/// The most frames a hold test keeps: each loaded taxel keeps a sample per frame for the
+/// fit (16 bytes), so 18000 frames of a full 44×44 patch are about 560 MB at worst.
+const MAX_HOLD_FRAMES: f64 = 18_000.0;
 
 type CreepOutcome = (
     CreepCalibration,

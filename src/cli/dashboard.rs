@@ -39,10 +39,10 @@ use super::session_recording::{RECORDER_CAPACITY, dashboard_toggle, run_metadata
 #[command(after_help = key_help())]
 pub struct DashboardArgs {
     /// Simulated seconds per wall-clock second.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub speed: f64,
     /// Seed of the simulated array's gain spread and read noise, and of the target.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub seed: u64,
     /// The calibration file the calibration view's `w` writes.
     #[arg(long, default_value = "calibration.toml")]

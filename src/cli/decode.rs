@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use super::output::outln;
 use anyhow::Context;
 use clap::Args;
 use reorient_sensor::capture::{CaptureReport, decode_capture};
@@ -34,7 +35,7 @@ pub fn run(args: DecodeArgs) -> anyhow::Result<()> {
         .with_context(|| format!("reading capture {}", args.capture.display()))?;
     let report = decode_capture(&bytes);
     if args.json {
-        println!("{}", serde_json::to_string(&as_json(&report))?);
+        outln!("{}", serde_json::to_string(&as_json(&report))?);
     } else {
         print_summary(&report, bytes.len());
     }
@@ -78,19 +79,24 @@ fn as_json(report: &CaptureReport) -> serde_json::Value {
 }
 
 fn print_summary(report: &CaptureReport, len: usize) {
-    println!(
+    outln!(
         "{len} bytes: {} messages accepted, {} frames",
         report.stats.messages,
         report.frames.len()
     );
     for (seq, t_us, h) in &report.hellos {
-        println!(
+        outln!(
             "  hello  seq {seq:>5}  t {t_us:>10} us  firmware {}.{}  {}x{} taxels at {} um  boot {}",
-            h.firmware_major, h.firmware_minor, h.rows, h.cols, h.pitch_um, h.boot_count
+            h.firmware_major,
+            h.firmware_minor,
+            h.rows,
+            h.cols,
+            h.pitch_um,
+            h.boot_count
         );
     }
     for f in &report.frames {
-        println!(
+        outln!(
             "  frame  seq {:>5}  t {:>10} us  mode {}  threshold {:>3}  {:>4} of {} taxels on",
             f.seq,
             f.t_us,
@@ -101,7 +107,7 @@ fn print_summary(report: &CaptureReport, len: usize) {
         );
     }
     if let Some((_, _, s)) = report.statuses.last() {
-        println!(
+        outln!(
             "  last status: {} frames sent, {} commands rejected, scanning at {:.2} frames/s",
             s.frames_sent,
             s.commands_rejected,
@@ -109,8 +115,13 @@ fn print_summary(report: &CaptureReport, len: usize) {
         );
     }
     let s = report.stats;
-    println!(
+    outln!(
         "link: {} CRC errors, {} COBS errors, {} length errors, {} unsupported, {} lost, {} restarts",
-        s.crc_errors, s.cobs_errors, s.length_errors, s.unsupported, s.lost, s.restarts
+        s.crc_errors,
+        s.cobs_errors,
+        s.length_errors,
+        s.unsupported,
+        s.lost,
+        s.restarts
     );
 }

@@ -5,6 +5,7 @@
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
+use super::output::outln;
 use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
 use reorient_sensor::array::{ArrayParams, TaxelLayout};
@@ -69,8 +70,9 @@ pub struct SensorArgs {
     /// Serve on this existing serial device instead (a UART, or one end of a socat pair).
     #[arg(long, value_name = "PATH")]
     pub port: Option<String>,
-    /// Line rate the output is paced to.
-    #[arg(long, default_value_t = 115_200, value_name = "N")]
+    /// Line rate the output is paced to, in 50..=4000000 baud.
+    #[arg(long, default_value_t = 115_200, value_name = "N", allow_hyphen_values = true,
+          value_parser = clap::value_parser!(u32).range(50..=4_000_000))]
     pub baud: u32,
     /// What presses on the pad: `static` (the ¼"×3" peg centred at 30°), `rotate` (the peg
     /// turning about the pad centre at 10°/s), or `script:FILE` (keyframe lines
@@ -82,19 +84,29 @@ pub struct SensorArgs {
     #[arg(long, default_value = "none", value_name = "SPEC")]
     pub faults: String,
     /// Seed of every random part: the taxels' gain spread, the read noise, the faults.
-    #[arg(long, default_value_t = 0, value_name = "N")]
+    #[arg(
+        long,
+        default_value_t = 0,
+        value_name = "N",
+        allow_hyphen_values = true
+    )]
     pub seed: u64,
     /// Start scanning at boot, as `RATE[:MODE]` with MODE `bits` (default) or `raw`.
-    #[arg(long, value_name = "RATE[:MODE]")]
+    #[arg(long, value_name = "RATE[:MODE]", allow_hyphen_values = true)]
     pub autostart: Option<String>,
     /// Comparator threshold level at boot (0–255 of the ADC's scale). The default, 27, is
     /// the level of a half-covered taxel under the scenes' 10 psi grip with the array
     /// model's default response curve and readout (a fully covered taxel reads 75), so the
     /// thresholded patch is the peg's footprint until creep grows it.
-    #[arg(long, default_value_t = 27, value_name = "LEVEL")]
+    #[arg(
+        long,
+        default_value_t = 27,
+        value_name = "LEVEL",
+        allow_hyphen_values = true
+    )]
     pub threshold: u8,
     /// Stop after this many seconds.
-    #[arg(long, value_name = "SECONDS", value_parser = super::parse::finite_number)]
+    #[arg(long, value_name = "SECONDS", value_parser = super::parse::finite_number, allow_hyphen_values = true)]
     pub duration: Option<f64>,
 }
 
@@ -154,7 +166,7 @@ fn run_sensor(args: SensorArgs) -> anyhow::Result<()> {
 
 /// The path on stdout (for scripts), the rest on stderr.
 fn announce(path: &str, args: &SensorArgs) {
-    println!("{path}");
+    outln!("{path}");
     eprintln!(
         "emulated tactile scanner on {path} at {} baud (link allows ≤ {:.1} bit-mode or {:.2} raw-mode frames/s); scene {}, faults {}",
         args.baud,

@@ -13,6 +13,7 @@ use reorient::mechanics::{ConeEdge, ContactMode, ContactRegion};
 use serde_json::json;
 
 use super::locus_plot;
+use super::output::{out, outln};
 use super::parse::{finite_list, point};
 use super::shape::{SHAPE_HELP, parse_shape};
 
@@ -74,7 +75,7 @@ pub struct LocusArgs {
     #[arg(long, requires = "mu")]
     pub sliding: bool,
     /// Friction coefficient at the pushing contact (with --sliding).
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
     pub mu: Option<f64>,
     /// Direction of the contact normal into the object, degrees from the pure translation
     /// line (with --sliding).
@@ -86,7 +87,12 @@ pub struct LocusArgs {
     )]
     pub normal_deg: f64,
     /// Relative tolerance on the distance from the contact to each centre.
-    #[arg(long, value_name = "TOL", default_value_t = 1e-12)]
+    #[arg(
+        long,
+        value_name = "TOL",
+        default_value_t = 1e-12,
+        allow_hyphen_values = true
+    )]
     pub tolerance: f64,
     /// Print one JSON document instead of a table.
     #[arg(long)]
@@ -108,7 +114,7 @@ pub fn colon_numbers(text: &str, parts: usize, what: &str) -> Result<Vec<f64>> {
 }
 
 pub fn run(args: &LocusArgs) -> Result<()> {
-    let region = parse_shape(&args.shape)?;
+    let region = parse_shape(&args.shape).context("--shape")?;
     let contact = point(&args.contact).map_err(|e| anyhow::anyhow!("--contact: {e}"))?;
     let contact = Vec2::new(contact[0], contact[1]);
     let frame = ThesisFrame::new(&region, contact).context("--contact")?;
@@ -137,6 +143,9 @@ pub fn run(args: &LocusArgs) -> Result<()> {
     };
     let locus = if args.sliding {
         let mu = args.mu.unwrap_or(0.0);
+        if !(mu.is_finite() && mu >= 0.0) {
+            bail!("--mu must be a finite friction coefficient ≥ 0, got {mu}");
+        }
         if !args.normal_deg.is_finite() {
             bail!("--normal-deg must be finite");
         }
@@ -156,7 +165,7 @@ pub fn run(args: &LocusArgs) -> Result<()> {
             .with_context(|| format!("cannot write plot {}", path.display()))?;
     }
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&locus_json(&locus, args, offset))?
         );
@@ -228,11 +237,13 @@ fn locus_band(args: &LocusArgs) -> (f64, f64) {
 }
 
 fn print_table(locus: &Locus, region: &ContactRegion, args: &LocusArgs, offset: f64) {
-    println!(
+    outln!(
         "shape {}   contact ({}, {})",
-        args.shape, locus.frame.contact.x, locus.frame.contact.y
+        args.shape,
+        locus.frame.contact.x,
+        locus.frame.contact.y
     );
-    println!(
+    outln!(
         "load {:.6}   b = {:.6}   σ² = {:.6}   asymptote b + σ²/b = {:.6}",
         region.load(),
         locus.frame.b,
@@ -241,28 +252,33 @@ fn print_table(locus: &Locus, region: &ContactRegion, args: &LocusArgs, offset: 
     );
     let (lo, hi) = locus_band(args);
     match &locus.fit {
-        Some(fit) => println!(
+        Some(fit) => outln!(
             "line fit over {lo}°..{hi}°: δ = {:.6} ({} points), tilt {:.4}°, max deviation {:.3e}",
             fit.delta,
             fit.count,
             fit.tilt.to_degrees(),
             fit.max_deviation
         ),
-        None => println!("line fit over {lo}°..{hi}°: fewer than two finite centres in the band"),
+        None => outln!("line fit over {lo}°..{hi}°: fewer than two finite centres in the band"),
     }
     let sliding = args.sliding;
-    print!(
+    out!(
         "{:>10} {:>10} {:>14} {:>14} {:>14} {:>12}",
-        "angle°", "input°", "r", "x", "y", "deviation"
+        "angle°",
+        "input°",
+        "r",
+        "x",
+        "y",
+        "deviation"
     );
     if sliding {
-        print!(" {:>12} {:>9}", "force", "mode");
+        out!(" {:>12} {:>9}", "force", "mode");
     }
-    println!();
+    outln!();
     for p in &locus.points {
         let angle = p.angle.to_degrees();
         match p.centre {
-            Some(c) => print!(
+            Some(c) => out!(
                 "{angle:>10.3} {:>10.3} {:>14.8} {:>14.8} {:>14.8} {:>12.3e}",
                 angle + offset,
                 c.norm(),
@@ -270,7 +286,7 @@ fn print_table(locus: &Locus, region: &ContactRegion, args: &LocusArgs, offset: 
                 c.y,
                 locus.fit.map_or(f64::NAN, |f| f.deviation(c))
             ),
-            None => print!(
+            None => out!(
                 "{angle:>10.3} {:>10.3} {:>14} {:>14} {:>14} {:>12}",
                 angle + offset,
                 "translation",
@@ -281,11 +297,11 @@ fn print_table(locus: &Locus, region: &ContactRegion, args: &LocusArgs, offset: 
         }
         if let Some((force, mode)) = p.sliding {
             let (mode, edge) = mode_json(mode);
-            print!(
+            out!(
                 " {force:>12.6} {:>9}",
                 edge.map_or(mode.to_string(), |e| format!("{mode}:{e}"))
             );
         }
-        println!();
+        outln!();
     }
 }

@@ -27,6 +27,44 @@ pub fn finite_number(text: &str) -> Result<f64, String> {
     }
 }
 
+/// A parser for one finite number in `[low, high]`, for clap's `value_parser`: clap names
+/// the flag in its message, this says the quantity (`what`) and the range.
+pub fn number_in(
+    what: &'static str,
+    low: f64,
+    high: f64,
+) -> impl Fn(&str) -> Result<f64, String> + Clone {
+    move |text| {
+        let value = finite_number(text)?;
+        if (low..=high).contains(&value) {
+            Ok(value)
+        } else {
+            Err(format!(
+                "{what} must be in [{low}, {high}], got {}",
+                text.trim()
+            ))
+        }
+    }
+}
+
+/// A number for a message: plain when of everyday size, else in exponent form (1e200 is
+/// not printed as 201 digits).
+pub fn shown(value: f64) -> String {
+    if value == 0.0 || (1e-4..1e9).contains(&value.abs()) {
+        format!("{value}")
+    } else {
+        format!("{value:e}")
+    }
+}
+
+/// The largest gain magnitude `--gains` accepts (rad/rad, rad/mm, rad/(mm·s)): the thesis's
+/// gains are of order 10 and below; beyond this the closed loop's entries exceed any
+/// physical loop, and near 1e300 they overflow.
+pub const MAX_GAIN: f64 = 1e6;
+
+/// The largest pole magnitude `--poles` accepts (1/s).
+pub const MAX_POLE: f64 = 1e6;
+
 /// Parse `X,Y` into a pair of finite numbers.
 pub fn point(text: &str) -> Result<[f64; 2], String> {
     match finite_list(text)?.as_slice() {
@@ -47,9 +85,17 @@ pub fn pose(text: &str, what: &str) -> anyhow::Result<Pose> {
     }
 }
 
-/// Parse gains `KPHI,KD[,KI]`: two or three finite numbers.
+/// Parse gains `KPHI,KD[,KI]`: two or three finite numbers, each of magnitude at most
+/// [`MAX_GAIN`].
 pub fn gains(text: &str) -> Result<Gains, String> {
-    Gains::from_slice(&finite_list(text)?).map_err(|e| e.to_string())
+    let values = finite_list(text)?;
+    if let Some(v) = values.iter().find(|v| v.abs() > MAX_GAIN) {
+        return Err(format!(
+            "the gain {} is outside the range [-{MAX_GAIN}, {MAX_GAIN}]",
+            shown(*v)
+        ));
+    }
+    Gains::from_slice(&values).map_err(|e| e.to_string())
 }
 
 /// Parse one complex number: `-2`, `-1+1i`, `-1-0.5i`, `3i` (`j` works as `i`).
@@ -81,12 +127,21 @@ pub fn complex_number(text: &str) -> Result<Complex<f64>, String> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PoleList(pub Vec<Complex<f64>>);
 
-/// Parse poles `P1,P2[,P3]`, each as [`complex_number`].
+/// Parse poles `P1,P2[,P3]`, each as [`complex_number`] of modulus at most [`MAX_POLE`].
 pub fn pole_list(text: &str) -> Result<PoleList, String> {
-    text.split(',')
+    let poles: Vec<Complex<f64>> = text
+        .split(',')
         .map(complex_number)
-        .collect::<Result<_, _>>()
-        .map(PoleList)
+        .collect::<Result<_, _>>()?;
+    if let Some(p) = poles.iter().find(|p| p.norm() > MAX_POLE) {
+        return Err(format!(
+            "the pole {}{}{}i is farther than {MAX_POLE} from the origin",
+            shown(p.re),
+            if p.im < 0.0 { "-" } else { "+" },
+            shown(p.im.abs())
+        ));
+    }
+    Ok(PoleList(poles))
 }
 
 /// A polygon in the object frame.
@@ -127,6 +182,12 @@ mod tests {
         assert_eq!(gains("-10,-0.07,-0.0007").unwrap().k_i, Some(-0.0007));
         assert!(gains("-10").is_err());
         assert!(gains("-10,NaN").is_err());
+        assert!(gains("-1e300,-0.1").is_err());
+        assert!(gains("-1e6,-0.1").is_ok());
+        assert!(pole_list("-1e7,-1").is_err());
+        let v0 = number_in("V0", 1e-3, 1e3);
+        assert_eq!(v0("10"), Ok(10.0));
+        assert!(v0("1e200").is_err() && v0("0").is_err() && v0("nan").is_err());
         assert_eq!(polygon("0,0;1,0;0,1").unwrap().0.len(), 3);
         assert!(polygon("0,0;1").is_err());
     }

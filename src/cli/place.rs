@@ -59,7 +59,7 @@ pub fn run(args: PlaceArgs) -> anyhow::Result<()> {
     let placement = place_plant_poles(&plant, &args.poles.0)?;
     let bass_gura: Vec<f64> = placement.bass_gura.iter().copied().collect();
     let ackermann: Vec<f64> = placement.ackermann.iter().copied().collect();
-    let achieved = analyse_loop(&plant, &Gains::from_slice(&bass_gura)?).closed_loop;
+    let achieved = analyse_loop(&plant, &Gains::from_slice(&bass_gura)?)?.closed_loop;
     let difference = bass_gura
         .iter()
         .zip(&ackermann)

@@ -73,21 +73,32 @@ pub struct PlanArgs {
     #[arg(long, value_enum, default_value = "tangent")]
     pub strategy: StrategyArg,
     /// Peg width and length W,L in mm.
-    #[arg(long, value_name = "W,L", default_value = "6.35,76.2")]
+    #[arg(
+        long,
+        value_name = "W,L",
+        default_value = "6.35,76.2",
+        allow_hyphen_values = true
+    )]
     pub peg: String,
     /// δ in mm instead of the computed locus fit.
-    #[arg(long, value_name = "MM")]
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub delta: Option<f64>,
     /// Usable |pushing angle| band A:B in degrees for arcs (§5.2.2: away from pure
     /// translation and from the ±30° saturation).
-    #[arg(long, value_name = "A:B", default_value = "2:30")]
+    #[arg(
+        long,
+        value_name = "A:B",
+        default_value = "2:30",
+        allow_hyphen_values = true
+    )]
     pub band: String,
     /// Tangent arcs' radius rule r₁ = K·r₂ (eq. 5.8).
     #[arg(
         long,
         value_name = "K",
         default_value_t = 1.0,
-        conflicts_with = "min_distance"
+        conflicts_with = "min_distance",
+        allow_hyphen_values = true
     )]
     pub radius_ratio: f64,
     /// Tangent arcs by the minimum distance travelled by the locus centre instead.

@@ -19,19 +19,29 @@ pub enum ModelKind {
     Curve,
 }
 
+/// The range of V0 (mm/s) the command line accepts: a pushing arm's speeds with wide
+/// margins (the thesis pushes at 5–10 mm/s). Far outside, the state matrices' entries
+/// (V0², V0/ρ²) overflow or underflow f64.
+pub const V0_RANGE: (f64, f64) = (1e-3, 1e3);
+/// The range of δ (mm) accepted.
+pub const DELTA_RANGE: (f64, f64) = (1e-2, 1e4);
+/// The range of ρ (mm) accepted: from a tenth of a millimetre to a kilometre (the arc is a
+/// line long before that).
+pub const RHO_RANGE: (f64, f64) = (1e-1, 1e6);
+
 /// The plant parameters. The defaults are the values that reproduce the thesis's printed
 /// closed-loop poles (V0 = 10 mm/s, δ = 35 mm, ρ = 200 mm).
 #[derive(Debug, Clone, Args)]
 pub struct PlantArgs {
-    /// Pushing speed V0 in mm/s; must be > 0.
-    #[arg(long, default_value_t = 10.0, value_parser = parse::finite_number, allow_hyphen_values = true)]
+    /// Pushing speed V0 in mm/s, in [0.001, 1000].
+    #[arg(long, default_value_t = 10.0, value_parser = parse::number_in("V0", V0_RANGE.0, V0_RANGE.1), allow_hyphen_values = true)]
     pub v0: f64,
     /// δ in mm: distance along the pure translation line from the contact point to the
-    /// straight-line approximation of the rotation-centre locus; must be > 0.
-    #[arg(long, default_value_t = 35.0, value_parser = parse::finite_number, allow_hyphen_values = true)]
+    /// straight-line approximation of the rotation-centre locus; in [0.01, 10000].
+    #[arg(long, default_value_t = 35.0, value_parser = parse::number_in("δ", DELTA_RANGE.0, DELTA_RANGE.1), allow_hyphen_values = true)]
     pub delta: f64,
-    /// ρ in mm: radius of the desired arc (curve only); must be > 0.
-    #[arg(long, default_value_t = 200.0, value_parser = parse::finite_number, allow_hyphen_values = true)]
+    /// ρ in mm: radius of the desired arc (curve only); in [0.1, 1000000].
+    #[arg(long, default_value_t = 200.0, value_parser = parse::number_in("ρ", RHO_RANGE.0, RHO_RANGE.1), allow_hyphen_values = true)]
     pub rho: f64,
 }
 

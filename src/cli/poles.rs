@@ -41,8 +41,9 @@ pub struct PolesArgs {
     /// rad/(mm·s)), as in the thesis (e.g. -10,-0.07,-0.0007).
     #[arg(long, value_parser = parse::gains, allow_hyphen_values = true)]
     pub gains: Gains,
-    /// Also analyse the loop sampled every DT seconds with the input held (z-plane poles).
-    #[arg(long, value_parser = parse::finite_number, allow_hyphen_values = true)]
+    /// Also analyse the loop sampled every DT seconds with the input held (z-plane poles);
+    /// DT in [0.000001, 100].
+    #[arg(long, value_parser = parse::number_in("the sampling step DT", 1e-6, 100.0), allow_hyphen_values = true)]
     pub dt: Option<f64>,
     /// Print one JSON document instead of a table.
     #[arg(long)]
@@ -72,7 +73,7 @@ struct PolesReport {
 
 pub fn run(args: PolesArgs) -> anyhow::Result<()> {
     let plant = args.plant.plant(args.model, [0.0, 0.0])?;
-    let analysis = analyse_loop(&plant, &args.gains);
+    let analysis = analyse_loop(&plant, &args.gains)?;
     let sampled = match args.dt {
         Some(dt) => {
             let poles = sampled_closed_loop_poles(&plant, &args.gains, dt)?;

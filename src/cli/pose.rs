@@ -9,6 +9,7 @@ use reorient::tactile::{ContactPose, PAD_PITCH_MM, PoseConfig, PoseEstimator, es
 use serde_json::{Value, json};
 
 use super::contact_file::{RawThreshold, decode_contact_image};
+use super::output::outln;
 use super::parse::point;
 use super::pose_overlay::write_overlay;
 
@@ -38,10 +39,10 @@ pub struct PoseArgs {
     /// The peg's width and length W,L (mm): the width is a prior for the edge pairing
     /// and is held in the model fit; with a visible end, the length places the peg's
     /// centre. Without it the width is measured.
-    #[arg(long, value_name = "W,L")]
+    #[arg(long, value_name = "W,L", allow_hyphen_values = true)]
     pub peg: Option<String>,
     /// Threshold level for raw grey-level images (default: Otsu's level per frame).
-    #[arg(long, value_name = "LEVEL")]
+    #[arg(long, value_name = "LEVEL", allow_hyphen_values = true)]
     pub threshold: Option<u8>,
     /// Print one JSON document (an array, one object per file) instead of a table.
     #[arg(long)]
@@ -104,7 +105,7 @@ pub fn run(args: &PoseArgs) -> Result<()> {
         records.push(record(path, &pose, peg, frame.raw_threshold));
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&Value::Array(records))?);
+        outln!("{}", serde_json::to_string_pretty(&Value::Array(records))?);
     } else {
         print_table(&records);
     }
@@ -178,7 +179,7 @@ fn record(
 }
 
 fn print_table(records: &[Value]) {
-    println!(
+    outln!(
         "{:<24} {:>8} {:>16} {:>9} {:>9} {:>9} {:>7} {:>5} {:>8} source",
         "file",
         "area mm²",
@@ -197,14 +198,14 @@ fn print_table(records: &[Value]) {
     for r in records {
         let file = r["file"].as_str().unwrap_or("?");
         if r["pose"].is_null() {
-            println!(
+            outln!(
                 "{file:<24} no pose: {}",
                 r["reason"].as_str().unwrap_or("?")
             );
             continue;
         }
         let c = &r["centroid_mm"];
-        println!(
+        outln!(
             "{:<24} {:>8} {:>16} {:>9} {:>9} {:>9} {:>7} {:>5} {:>8} {}",
             file,
             num(&r["area"], 1),

@@ -49,16 +49,36 @@ pub struct ReachArgs {
     #[arg(long, value_name = "A:B:STEP", allow_hyphen_values = true)]
     pub angles: Option<String>,
     /// Half-side of the square of target centres about the start's centre (mm).
-    #[arg(long, value_name = "MM", default_value_t = 10.0)]
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 10.0,
+        allow_hyphen_values = true
+    )]
     pub half_width: f64,
     /// Grid spacing (mm).
-    #[arg(long, value_name = "MM", default_value_t = 0.5)]
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 0.5,
+        allow_hyphen_values = true
+    )]
     pub step: f64,
     /// Usable |pushing angle| band A:B in degrees.
-    #[arg(long, value_name = "A:B", default_value = "2:80")]
+    #[arg(
+        long,
+        value_name = "A:B",
+        default_value = "2:80",
+        allow_hyphen_values = true
+    )]
     pub band: String,
     /// How far outside the pad the pushed end must stay (mm).
-    #[arg(long, value_name = "MM", default_value_t = 3.0)]
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 3.0,
+        allow_hyphen_values = true
+    )]
     pub grasp_margin: f64,
     /// Reachable under the nominal limits, without the robust margin.
     #[arg(long)]

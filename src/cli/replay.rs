@@ -43,7 +43,7 @@ pub struct ReplayArgs {
     pub headless: bool,
     /// Replay pace: the recorded timing divided by this factor (2 = twice as fast).
     #[arg(long, default_value_t = 1.0, value_name = "X",
-          value_parser = super::parse::finite_number)]
+          value_parser = super::parse::finite_number, allow_hyphen_values = true)]
     pub speed: f64,
     /// Re-run the pose and state estimation on the recorded frames and compare.
     #[arg(long)]

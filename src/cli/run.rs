@@ -9,14 +9,18 @@ use clap::{Args, ValueEnum};
 use reorient::plan::sequencer::GainDesign;
 use reorient::runtime::live::{AfterStop, Pace, spawn};
 use reorient::runtime::lockstep::PegSim;
-use reorient::runtime::pipeline::{BoardBackend, Pipeline, PipelineConfig, SensorBackend};
+use reorient::runtime::pipeline::{
+    BoardBackend, Pipeline, PipelineConfig, PipelineError, SensorBackend,
+};
 use reorient::runtime::scenario::seeded_target;
 use reorient::runtime::scenario::{Scenario, Sensing};
 use reorient::runtime::settings::RunSettings;
-use reorient::runtime::step::RunSummary;
+use reorient::runtime::step::{PushCounts, RunSummary};
+use reorient::runtime::supervisor::MAX_TIME_LIMIT_S;
 use reorient::runtime::table_sim::{TablePath, TableSimConfig, run_table_experiment};
 use reorient::scan::sim::SimConfig;
 use reorient::tactile::calibration::{Calibration, load_calibration};
+use reorient::telemetry::StopReason;
 use reorient_sensor::emulator::faults::FaultSpec;
 use serde::Serialize;
 
@@ -106,10 +110,15 @@ pub struct RunArgs {
     pub config: Option<PathBuf>,
     /// Seed of the sensor's gain spread and noise, and of the target when none is given
     /// (default 0).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub seed: Option<u64>,
     /// The table scenario's path: `line`, or `arc:RHO` (radius in mm).
-    #[arg(long, value_name = "line|arc:RHO", default_value = "line")]
+    #[arg(
+        long,
+        value_name = "line|arc:RHO",
+        default_value = "line",
+        allow_hyphen_values = true
+    )]
     pub path: String,
     /// Print the summary and no dashboard. Without it the run opens in the dashboard
     /// (peg scenario, sim backends; the keys are in `reorient dashboard --help`).
@@ -118,8 +127,8 @@ pub struct RunArgs {
     /// Print one JSON document on stdout and nothing else there.
     #[arg(long)]
     pub json: bool,
-    /// End the run after this many simulated seconds (peg: the supervisor's time limit,
-    /// default 300; table: the experiment's length, default 30).
+    /// End the run after this many simulated seconds, in (0, 86400] (peg: the supervisor's
+    /// time limit, default 300; table: the experiment's length, default 30).
     #[arg(long, value_name = "S", value_parser = finite_number, allow_hyphen_values = true)]
     pub time_limit: Option<f64>,
     /// Pace the headless run: simulated seconds per wall second (default: as fast as
@@ -235,6 +244,14 @@ fn backends(args: &RunArgs, seed: u64) -> anyhow::Result<(Backends, Sensing)> {
 
 /// The peg scenario's settings: defaults, the file, the flags; the calibration in force.
 fn peg_config(args: &RunArgs) -> anyhow::Result<(Scenario, Backends, Option<Calibration>)> {
+    // The flags' values first: a bad one is refused before the seeded target is planned.
+    let fixed_gains = args.gains.as_deref().map(flag_gains).transpose()?;
+    let limit = time_limit(args)?;
+    let target = args
+        .target
+        .as_deref()
+        .map(|text| pose(text, "--target"))
+        .transpose()?;
     let settings = match &args.config {
         Some(path) => RunSettings::load(path)?,
         None => RunSettings::default(),
@@ -254,8 +271,8 @@ fn peg_config(args: &RunArgs) -> anyhow::Result<(Scenario, Backends, Option<Cali
             );
         }
     }
-    match (&args.target, &settings.target) {
-        (Some(text), _) => config.target = pose(text, "--target")?,
+    match (target, &settings.target) {
+        (Some(target), _) => config.target = target,
         (None, Some(_)) => {}
         // No target anywhere: the seed picks one the pad allows (a rotation of 10°–45°
         // and a displacement of up to 10 mm that the planner can reach).
@@ -264,11 +281,11 @@ fn peg_config(args: &RunArgs) -> anyhow::Result<(Scenario, Backends, Option<Cali
     if let Some(s) = args.strategy {
         config.reorient.strategy = s.into();
     }
-    if let Some(limit) = time_limit(args)? {
+    if let Some(limit) = limit {
         config.supervisor.time_limit_s = limit;
     }
-    if let Some(text) = &args.gains {
-        config.reorient.gains = GainDesign::Fixed(gains(text).map_err(anyhow::Error::msg)?);
+    if let Some(gains) = fixed_gains {
+        config.reorient.gains = GainDesign::Fixed(gains);
     }
     Ok((config, backends, calibration.map(|(c, _)| c)))
 }
@@ -336,7 +353,21 @@ fn run_peg(args: &RunArgs) -> anyhow::Result<bool> {
             let live = args
                 .live
                 .start(pipeline.telemetry.subscribe(LIVE_CAPACITY), args.json)?;
-            let handle = pipeline.start()?;
+            let handle = match pipeline.start() {
+                Ok(handle) => handle,
+                // The input was valid and the device failed as it started (a link that
+                // hangs up at once, a board that does not answer): the run stopped short,
+                // with the reason, as any later device failure stops it.
+                Err(PipelineError::Sensor(message)) => {
+                    let summary = start_failed(&config, StopReason::SensorError { message });
+                    return finish_start_failure(&summary, recorder, live, args.json);
+                }
+                Err(PipelineError::Board(message)) => {
+                    let summary = start_failed(&config, StopReason::BoardError { message });
+                    return finish_start_failure(&summary, recorder, live, args.json);
+                }
+                Err(e) => return Err(e.into()),
+            };
             forward_commands(
                 live_commands(&live),
                 |c| handle.send(c),
@@ -358,6 +389,36 @@ fn run_peg(args: &RunArgs) -> anyhow::Result<bool> {
     }
     report(&summary, args.json)?;
     Ok(summary.reached)
+}
+
+/// The summary of a run whose devices failed as it started: the peg where it started.
+fn start_failed(config: &Scenario, reason: StopReason) -> RunSummary {
+    RunSummary::of_run(
+        reason,
+        &config.start,
+        &config.target,
+        0.0,
+        &PushCounts::default(),
+    )
+}
+
+/// End a run that failed at start-up: close the recording and the live server, print the
+/// summary (the reason on stderr too, as a stop is reported), exit status 1.
+fn finish_start_failure(
+    summary: &RunSummary,
+    recorder: Option<reorient::record::recorder::RecorderHandle>,
+    live: Option<reorient::live::LiveHandle>,
+    json: bool,
+) -> anyhow::Result<bool> {
+    finish_live(live)?;
+    if let Some(handle) = recorder {
+        handle.finish()?;
+    }
+    if json {
+        eprintln!("{}", summary.stop_reason);
+    }
+    report(summary, json)?;
+    Ok(false)
 }
 
 fn report(summary: &RunSummary, json: bool) -> anyhow::Result<()> {
@@ -393,9 +454,16 @@ struct TableSummary {
     d_overshoot_mm: f64,
 }
 
+/// `--gains` parsed, the message naming the flag.
+fn flag_gains(text: &str) -> anyhow::Result<reorient::control::Gains> {
+    gains(text).map_err(|e| anyhow!("--gains `{text}`: {e}"))
+}
+
 fn time_limit(args: &RunArgs) -> anyhow::Result<Option<f64>> {
     match args.time_limit {
-        Some(s) if s <= 0.0 => bail!("--time-limit must be positive, got {s}"),
+        Some(s) if !(s > 0.0 && s <= MAX_TIME_LIMIT_S) => {
+            bail!("--time-limit must be in (0, {MAX_TIME_LIMIT_S}] s, got {s}")
+        }
         other => Ok(other),
     }
 }
@@ -423,7 +491,7 @@ fn run_table(args: &RunArgs) -> anyhow::Result<bool> {
         ..TableSimConfig::default()
     };
     if let Some(text) = &args.gains {
-        config.gains = gains(text).map_err(anyhow::Error::msg)?;
+        config.gains = flag_gains(text)?;
     }
     if let Some(limit) = time_limit(args)? {
         config.duration = limit;

@@ -61,10 +61,20 @@ pub struct ScanArgs {
     #[arg(long, default_value = "sim", value_name = "SPEC")]
     pub sensor: String,
     /// Stop after this many frames.
-    #[arg(long, default_value_t = 100, value_name = "N")]
+    #[arg(
+        long,
+        default_value_t = 100,
+        value_name = "N",
+        allow_hyphen_values = true
+    )]
     pub frames: u64,
     /// Frames per second to ask the device for (replay: ignored, the recording's timing).
-    #[arg(long, default_value_t = 100, value_name = "HZ")]
+    #[arg(
+        long,
+        default_value_t = 100,
+        value_name = "HZ",
+        allow_hyphen_values = true
+    )]
     pub rate: u16,
     /// Frame mode: `bits` (the comparator's bit per taxel) or `raw` (8-bit levels; serial
     /// and sim only).
@@ -73,7 +83,7 @@ pub struct ScanArgs {
     /// Comparator threshold level, 0–255 of the ADC's scale, sent to the scanner at
     /// start. Default: the calibration's level, else 27, a half-covered taxel under the
     /// scenes' 10 psi grip (a fully covered one reads 75).
-    #[arg(long, value_name = "LEVEL")]
+    #[arg(long, value_name = "LEVEL", allow_hyphen_values = true)]
     pub threshold: Option<u8>,
     /// The sensor's calibration (docs/calibration.md). Default:
     /// $XDG_CONFIG_HOME/reorient/calibration.toml (or ~/.config/…) if it exists. Its
@@ -82,7 +92,12 @@ pub struct ScanArgs {
     #[arg(long, value_name = "FILE")]
     pub calibration: Option<PathBuf>,
     /// Seed of the simulated array's gain spread and read noise (sim, parallel:sim).
-    #[arg(long, default_value_t = 0, value_name = "N")]
+    #[arg(
+        long,
+        default_value_t = 0,
+        value_name = "N",
+        allow_hyphen_values = true
+    )]
     pub seed: u64,
     /// Record every frame to FILE as MCAP (docs/recording.md): the frames on
     /// /tactile/frame, /tactile/bits (and /tactile/raw in raw mode), the device's stamps
@@ -96,7 +111,7 @@ pub struct ScanArgs {
     pub force: bool,
     /// Replay: the recorded timing divided by this factor (2 = twice as fast).
     #[arg(long, default_value_t = 1.0, value_name = "FACTOR",
-          value_parser = super::parse::finite_number, conflicts_with = "fast")]
+          value_parser = super::parse::finite_number, conflicts_with = "fast", allow_hyphen_values = true)]
     pub speed: f64,
     /// Replay: as fast as possible.
     #[arg(long)]

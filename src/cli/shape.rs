@@ -9,9 +9,13 @@ use reorient::mechanics::{ContactRegion, PressureGrid};
 
 use super::parse::finite_list;
 
+/// The largest coordinate or size accepted in a shape (mm): ten metres.
+pub const MAX_SHAPE_MM: f64 = 1e4;
+
 /// Help text for `--shape`.
 pub const SHAPE_HELP: &str = "\
-Contact region, in mm in the shape's own coordinates, with uniform pressure:
+Contact region, in mm in the shape's own coordinates (each number within ±10000), with
+uniform pressure:
   rect:W,H                 the rectangle [0,W]×[0,H] (corner at the origin)
   ellipse:A,B              centred at the origin, semi-axes A along x and B along y
   polygon:X1,Y1;X2,Y2;...  any simple polygon (quote it: the shell splits at ';')
@@ -24,7 +28,18 @@ pub fn parse_shape(spec: &str) -> Result<ContactRegion> {
     let (kind, rest) = spec.split_once(':').ok_or_else(|| {
         anyhow!("shape `{spec}` must look like rect:W,H, ellipse:A,B, polygon:... or grid:FILE")
     })?;
-    let numbers = |text: &str| finite_list(text).map_err(|e| anyhow!("shape `{spec}`: {e}"));
+    let numbers = |text: &str| {
+        let values = finite_list(text).map_err(|e| anyhow!("shape `{spec}`: {e}"))?;
+        match values.iter().find(|v| v.abs() > MAX_SHAPE_MM) {
+            // Beyond this the region's moments (sizes to the fourth power) overflow
+            // long before 1e200.
+            Some(v) => bail!(
+                "shape `{spec}`: {} mm is outside ±{MAX_SHAPE_MM} mm",
+                super::parse::shown(*v)
+            ),
+            None => Ok(values),
+        }
+    };
     let region = match kind {
         "rect" => match numbers(rest)?.as_slice() {
             [w, h] if *w > 0.0 && *h > 0.0 => ContactRegion::rectangle(*w, *h, 1.0)?,

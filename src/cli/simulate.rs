@@ -66,7 +66,7 @@ pub struct SimulateArgs {
     #[arg(long, default_value_t = 0.25, value_parser = parse::finite_number, allow_hyphen_values = true)]
     pub dt: f64,
     /// RK4 steps per control step (the integration step is dt / substeps).
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 4, allow_hyphen_values = true)]
     pub substeps: usize,
     /// Integrate the linearized equations (eqs. 2.23, 2.28) instead of the nonlinear ones.
     #[arg(long)]
@@ -90,7 +90,7 @@ pub struct SimulateArgs {
     #[arg(long, value_parser = parse::polygon, allow_hyphen_values = true)]
     pub outline: Option<Polygon>,
     /// Number of outlines drawn along the trajectory (0 picks about 16).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub outlines: usize,
     /// Print every sample as one JSON document.
     #[arg(long, conflicts_with = "csv")]

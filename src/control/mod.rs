@@ -45,6 +45,14 @@ pub enum ControlError {
         "the system is not controllable (controllability matrix has rank {rank} < {order}); its poles cannot all be placed"
     )]
     Uncontrollable { rank: usize, order: usize },
+    #[error(
+        "{0}: the matrix has an entry that is not a finite number (the plant parameters or gains overflow f64)"
+    )]
+    NonFiniteMatrix(&'static str),
+    #[error("{0}: the solver did not converge within its iteration bound")]
+    NoConvergence(&'static str),
+    #[error("{0}: a result overflowed f64 (the plant parameters or gains are too large)")]
+    NonFiniteResult(&'static str),
     #[error(transparent)]
     Plant(#[from] PlantError),
 }

@@ -107,7 +107,12 @@ pub fn ackermann(
     let mut last = DVector::zeros(n);
     last[n - 1] = 1.0;
     let y = solve(&q.transpose(), &last, n)?;
-    Ok(alpha.transpose() * y)
+    let k = alpha.transpose() * y;
+    if k.iter().all(|v| v.is_finite()) {
+        Ok(k)
+    } else {
+        Err(ControlError::NonFiniteResult("pole placement"))
+    }
 }
 
 fn prepare(
@@ -124,7 +129,7 @@ fn prepare(
     }
     let desired = polynomial_from_roots(poles)?;
     let q = controllability_matrix(a, b);
-    let q_rank = rank(&q);
+    let q_rank = rank(&q)?;
     if q_rank < order {
         return Err(ControlError::Uncontrollable {
             rank: q_rank,
@@ -138,8 +143,9 @@ fn solve(m: &DMatrix<f64>, rhs: &DVector<f64>, order: usize) -> Result<DVector<f
     let solution = m.clone().lu().solve(rhs);
     match solution {
         Some(x) if x.iter().all(|v| v.is_finite()) => Ok(x),
-        _ => Err(ControlError::Uncontrollable {
-            rank: rank(m),
+        Some(_) => Err(ControlError::NonFiniteResult("pole placement")),
+        None => Err(ControlError::Uncontrollable {
+            rank: rank(m)?,
             order,
         }),
     }

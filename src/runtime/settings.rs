@@ -137,6 +137,34 @@ impl RunSettings {
             self.peg.grip_load_n,
             "peg.grip_load_n",
         )?;
+        // The peg is a long bar gripped across its width: a width at or above the length
+        // describes no peg the sequencer can push end-on (the pusher lands in the grasp).
+        if peg.width_mm >= peg.length_mm {
+            return Err(SettingsError::Value {
+                key: if self.peg.width_mm.is_some() {
+                    "peg.width_mm"
+                } else {
+                    "peg.length_mm"
+                },
+                value: format!("{} (length {})", peg.width_mm, peg.length_mm),
+                why: "the peg's width must be less than its length",
+            });
+        }
+        let side = crate::geometry::pad::pad_side();
+        if peg.width_mm > side {
+            return Err(value_error(
+                "peg.width_mm",
+                peg.width_mm,
+                "must not exceed the pad's side (55.88 mm)",
+            ));
+        }
+        if peg.length_mm > MAX_PEG_LENGTH_MM {
+            return Err(value_error(
+                "peg.length_mm",
+                peg.length_mm,
+                "must be at most 1000 mm",
+            ));
+        }
         if let Some(p) = &self.start {
             base.start = finite_pose(p, "start")?;
         }
@@ -149,6 +177,13 @@ impl RunSettings {
             config.strategy = s;
         }
         set_positive(&mut config.v0, r.v0_mm_s, "reorient.v0_mm_s")?;
+        if !(1e-3..=1e3).contains(&config.v0) {
+            return Err(value_error(
+                "reorient.v0_mm_s",
+                config.v0,
+                "must be in [0.001, 1000] mm/s",
+            ));
+        }
         if let Some(limit) = r.saturation_deg {
             if !(limit.is_finite() && limit > 0.0 && limit < 90.0) {
                 return Err(value_error(
@@ -177,11 +212,14 @@ impl RunSettings {
             });
         }
         if let Some(g) = &r.gains {
-            let gains = Gains::from_slice(g).map_err(|_| SettingsError::Value {
-                key: "reorient.gains",
-                value: format!("{g:?}"),
-                why: "must be 2 or 3 finite numbers [k_phi, k_d, k_i]",
-            })?;
+            let gains = Gains::from_slice(g)
+                .ok()
+                .filter(|_| g.iter().all(|k| k.abs() <= 1e6))
+                .ok_or_else(|| SettingsError::Value {
+                    key: "reorient.gains",
+                    value: format!("{g:?}"),
+                    why: "must be 2 or 3 finite numbers [k_phi, k_d, k_i], each within ±1e6",
+                })?;
             config.gains = GainDesign::Fixed(gains);
         }
         if let Some(n) = r.max_replans {
@@ -198,6 +236,12 @@ impl RunSettings {
             config.angle_tolerance = deg.to_radians();
         }
         if let Some(s) = self.supervisor {
+            s.check()
+                .map_err(|(field, value, why)| SettingsError::Value {
+                    key: supervisor_key(field),
+                    value: value.to_string(),
+                    why,
+                })?;
             base.supervisor = s;
         }
         set_positive(
@@ -216,6 +260,22 @@ impl RunSettings {
             base.physics_substeps = n;
         }
         Ok(base)
+    }
+}
+
+/// The longest peg accepted (mm): a metre, thirteen times the thesis's 76.2 mm peg.
+const MAX_PEG_LENGTH_MM: f64 = 1000.0;
+
+/// The settings key of a supervisor field, as the file spells it.
+fn supervisor_key(field: &str) -> &'static str {
+    match field {
+        "position_tolerance_mm" => "supervisor.position_tolerance_mm",
+        "angle_tolerance_deg" => "supervisor.angle_tolerance_deg",
+        "min_confidence" => "supervisor.min_confidence",
+        "low_confidence_frames" => "supervisor.low_confidence_frames",
+        "lost_contact_frames" => "supervisor.lost_contact_frames",
+        "sensor_timeout_s" => "supervisor.sensor_timeout_s",
+        _ => "supervisor.time_limit_s",
     }
 }
 
@@ -286,6 +346,36 @@ mod tests {
             ("[reorient]\ngains = [1]", "gains"),
             ("[control]\nphysics_substeps = 0", "physics_substeps"),
             ("[peg]\nwidth_mm = 0", "width_mm"),
+            ("[peg]\nwidth_mm = 80\nlength_mm = 6", "peg.width_mm"),
+            ("[peg]\nlength_mm = 5", "peg.length_mm"),
+            ("[peg]\nwidth_mm = 56\nlength_mm = 100", "peg.width_mm"),
+            ("[peg]\nlength_mm = 1e9", "peg.length_mm"),
+            (
+                "[supervisor]\ntime_limit_s = inf",
+                "supervisor.time_limit_s",
+            ),
+            (
+                "[supervisor]\ntime_limit_s = nan",
+                "supervisor.time_limit_s",
+            ),
+            ("[supervisor]\ntime_limit_s = 0", "supervisor.time_limit_s"),
+            ("[supervisor]\ntime_limit_s = -5", "supervisor.time_limit_s"),
+            (
+                "[supervisor]\ntime_limit_s = 1e9",
+                "supervisor.time_limit_s",
+            ),
+            (
+                "[supervisor]\nsensor_timeout_s = 0",
+                "supervisor.sensor_timeout_s",
+            ),
+            (
+                "[supervisor]\nmin_confidence = 2",
+                "supervisor.min_confidence",
+            ),
+            (
+                "[supervisor]\nlost_contact_frames = 0",
+                "supervisor.lost_contact_frames",
+            ),
         ] {
             let settings = RunSettings::parse(text).unwrap();
             let err = settings.apply(Scenario::default()).unwrap_err();

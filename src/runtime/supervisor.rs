@@ -39,6 +39,45 @@ impl Default for SupervisorConfig {
     }
 }
 
+impl SupervisorConfig {
+    /// Check every threshold: the field that is out of range, its value and the range.
+    /// A time limit of `inf` or NaN would let a run that never converges go on forever,
+    /// and one ≤ 0 would stop every run before its first cycle.
+    pub fn check(&self) -> Result<(), (&'static str, f64, &'static str)> {
+        let positive = [
+            ("position_tolerance_mm", self.position_tolerance_mm),
+            ("angle_tolerance_deg", self.angle_tolerance_deg),
+            ("sensor_timeout_s", self.sensor_timeout_s),
+        ];
+        for (name, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err((name, value, "must be a finite number > 0"));
+            }
+        }
+        if !(self.time_limit_s.is_finite()
+            && self.time_limit_s > 0.0
+            && self.time_limit_s <= MAX_TIME_LIMIT_S)
+        {
+            return Err(("time_limit_s", self.time_limit_s, "must be in (0, 86400] s"));
+        }
+        if !(0.0..=1.0).contains(&self.min_confidence) {
+            return Err(("min_confidence", self.min_confidence, "must be in [0, 1]"));
+        }
+        for (name, value) in [
+            ("low_confidence_frames", self.low_confidence_frames),
+            ("lost_contact_frames", self.lost_contact_frames),
+        ] {
+            if value == 0 {
+                return Err((name, 0.0, "must be at least 1"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The longest time limit accepted (s): a day.
+pub const MAX_TIME_LIMIT_S: f64 = 86_400.0;
+
 /// What the supervisor sees in one cycle.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Observations {

@@ -14,6 +14,7 @@ mod cli_poles;
 mod cli_pose;
 mod cli_simulate;
 mod cli_snapshots;
+mod closed_stdout;
 mod common;
 mod dashboard_live;
 mod dashboard_pty;

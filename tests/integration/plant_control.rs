@@ -21,7 +21,7 @@ const DELTA: f64 = 35.0;
 #[test]
 fn analysis_reports_the_open_loop_and_ranks() {
     let plant = Plant::straight_line(V0, DELTA).unwrap();
-    let report = analyse_loop(&plant, &Gains::from_slice(&[-10.0, -0.07]).unwrap());
+    let report = analyse_loop(&plant, &Gains::from_slice(&[-10.0, -0.07]).unwrap()).unwrap();
     assert_eq!(report.order, 2);
     assert!(report.controllable && report.observable);
     assert!(
@@ -80,7 +80,7 @@ proptest! {
         let scale = placed.bass_gura.abs().max().max(1.0);
         prop_assert!((&placed.bass_gura - &placed.ackermann).abs().max() <= 1e-9 * scale);
         let (a, b) = linear_system(&plant, order == 3);
-        let achieved = eigenvalues(&closed_loop_matrix(&a, &b, &placed.bass_gura));
+        let achieved = eigenvalues(&closed_loop_matrix(&a, &b, &placed.bass_gura)).unwrap();
         for p in &requested {
             let nearest = achieved.iter().map(|q| (q - p).norm()).fold(f64::INFINITY, f64::min);
             prop_assert!(nearest <= 1e-9, "pole {p} came back {nearest:e} away in {achieved:?}");
