@@ -105,7 +105,25 @@ fn geometry(args: &GeometryArgs) -> Result<ArmGeometry> {
             max: args.revolute_range[1].to_radians(),
         },
     };
-    geometry.validate().context("--link-length / --*-range")?;
+    // A metre-scale arm; far beyond, the kinematics' squares overflow f64.
+    let limit = 1e4;
+    if !(args.link_length > 0.0 && args.link_length <= limit) {
+        bail!(
+            "--link-length must be in (0, {limit}] mm, got {}",
+            args.link_length
+        );
+    }
+    for (flag, [min, max]) in [
+        ("--prismatic-range", args.prismatic_range),
+        ("--revolute-range", args.revolute_range),
+    ] {
+        if !(min < max && min.abs() <= limit && max.abs() <= limit) {
+            bail!("{flag} must be MIN,MAX with MIN < MAX, each within ±{limit}, got {min},{max}");
+        }
+    }
+    geometry
+        .validate()
+        .context("--link-length, --prismatic-range, --revolute-range")?;
     Ok(geometry)
 }
 

@@ -150,12 +150,13 @@ pub struct ThresholdArgs {
         allow_hyphen_values = true
     )]
     pub frames: usize,
-    /// Frames per second to ask for.
+    /// Frames per second to ask for, 1..=20000.
     #[arg(
         long,
         default_value_t = 1000,
         value_name = "HZ",
-        allow_hyphen_values = true
+        allow_hyphen_values = true,
+        value_parser = clap::value_parser!(u16).range(1..=20000)
     )]
     pub rate: u16,
     /// sweep: the first level.
@@ -347,6 +348,19 @@ fn raw_levels<'a>(frame: &'a Frame, sensor: &str) -> anyhow::Result<&'a [u8]> {
 
 fn threshold(args: &ThresholdArgs) -> anyhow::Result<()> {
     let common = &args.common;
+    // Every value is checked whatever the method, before the sensor is opened.
+    if args.frames == 0 {
+        bail!("--frames must be at least 1");
+    }
+    if args.frames_per_level == 0 {
+        bail!("--frames-per-level must be at least 1");
+    }
+    if !(args.tolerance > 0.0 && args.tolerance < 1.0) {
+        bail!(
+            "--tolerance must be a fraction in (0, 1), got {}",
+            args.tolerance
+        );
+    }
     check_out(common)?;
     let (mut scanner, hello) = open_sensor(common)?;
     let mut report = serde_json::Map::new();
@@ -357,9 +371,6 @@ fn threshold(args: &ThresholdArgs) -> anyhow::Result<()> {
             plateau: None,
         },
         MethodArg::Otsu => {
-            if args.frames == 0 {
-                bail!("--frames must be at least 1");
-            }
             start(
                 scanner.as_mut(),
                 common,

@@ -113,6 +113,10 @@ pub struct PlanArgs {
 }
 
 /// Plans; `Ok(false)` when the multi-push planner finds the valid target unreachable.
+/// The largest δ accepted (mm): a metre, far beyond any peg on a 56 mm pad; past ~1e150
+/// the tangent-arc geometry overflows.
+const MAX_DELTA_MM: f64 = 1000.0;
+
 pub fn run(args: &PlanArgs) -> Result<bool> {
     let start = pose(&args.from, "--from")?;
     let target = pose(&args.to, "--to")?;
@@ -142,9 +146,15 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
         );
     }
     if let Some(d) = args.delta
-        && !(d.is_finite() && d > 0.0)
+        && !(d.is_finite() && d > 0.0 && d <= MAX_DELTA_MM)
     {
-        bail!("--delta must be a positive number of mm, got {d}");
+        bail!("--delta must be in (0, {MAX_DELTA_MM}] mm, got {d}");
+    }
+    if !(args.radius_ratio.is_finite() && args.radius_ratio > 0.0) {
+        bail!(
+            "--radius-ratio: the radius ratio must be a finite number > 0, got {}",
+            args.radius_ratio
+        );
     }
     let peg = InGraspPeg {
         width_mm: width,
@@ -163,7 +173,8 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
         .push_geometry(&start, band, args.delta)
         .map_err(|e| match e {
             WorldError::PusherInGrasp => anyhow!(
-                "the pushed end must protrude beyond the pad, where the pusher can reach it"
+                "--peg {} at --from: the pushed end must protrude beyond the pad, where the pusher can reach it",
+                args.peg
             ),
             WorldError::OffSupport => anyhow!("the peg at the start pose is not on the pad"),
             other => anyhow!("push geometry at the start pose: {other}"),

@@ -160,6 +160,12 @@ pub fn run(args: &ReachArgs) -> Result<()> {
         ..MultiPushConfig::default()
     };
     let peg = InGraspPeg::default();
+    if !(args.grasp_margin.is_finite() && args.grasp_margin >= 0.0) {
+        bail!(
+            "--grasp-margin must be a finite number ≥ 0 mm, got {}",
+            args.grasp_margin
+        );
+    }
     let request = MultiPushRequest::for_peg(&peg, &start, band, args.grasp_margin, config)
         .map_err(|e| anyhow!("--from: {e}"))?;
     let region = ReachRegion::around(start.position, args.half_width, args.step);

@@ -245,6 +245,9 @@ fn backends(args: &RunArgs, seed: u64) -> anyhow::Result<(Backends, Sensing)> {
 /// The peg scenario's settings: defaults, the file, the flags; the calibration in force.
 fn peg_config(args: &RunArgs) -> anyhow::Result<(Scenario, Backends, Option<Calibration>)> {
     // The flags' values first: a bad one is refused before the seeded target is planned.
+    if let Some(path) = &args.record {
+        super::session_recording::check_record_path(path)?;
+    }
     let fixed_gains = args.gains.as_deref().map(flag_gains).transpose()?;
     let limit = time_limit(args)?;
     let target = args
@@ -349,6 +352,15 @@ fn run_peg(args: &RunArgs) -> anyhow::Result<bool> {
                 bail!("--speed paces the lockstep simulation; the real-time pipeline runs at 1");
             }
             let mut pipeline = Pipeline::new(PipelineConfig::of_sim(&config, sensor, board))?;
+            // A device path that does not exist is a bad flag (exit 2), not a device that
+            // failed at start-up (a stop, exit 1).
+            for (flag, text) in [("--sensor", &args.sensor), ("--board", &args.board)] {
+                if let Some((path, _)) = serial_device(text, flag)?
+                    && !std::path::Path::new(&path).exists()
+                {
+                    bail!("{flag} `{text}`: {path} does not exist");
+                }
+            }
             let recorder = open_recorder(pipeline.telemetry.subscribe(RECORDER_CAPACITY))?;
             let live = args
                 .live
@@ -475,9 +487,9 @@ fn table_path(text: &str) -> anyhow::Result<TablePath> {
     let Some(rho) = text.strip_prefix("arc:") else {
         bail!("--path `{text}` must be `line` or `arc:RHO`");
     };
-    let rho = finite_number(rho).map_err(anyhow::Error::msg)?;
-    if rho <= 0.0 {
-        bail!("--path arc:{rho}: the radius must be positive");
+    let rho = finite_number(rho).map_err(|e| anyhow!("--path `{text}`: {e}"))?;
+    if !(rho > 0.0 && rho <= 1e6) {
+        bail!("--path arc:{rho}: the radius must be in (0, 1000000] mm");
     }
     Ok(TablePath::Arc { rho })
 }

@@ -68,12 +68,14 @@ pub struct ScanArgs {
         allow_hyphen_values = true
     )]
     pub frames: u64,
-    /// Frames per second to ask the device for (replay: ignored, the recording's timing).
+    /// Frames per second to ask the device for, 1..=20000 (replay: ignored, the recording's
+    /// timing).
     #[arg(
         long,
         default_value_t = 100,
         value_name = "HZ",
-        allow_hyphen_values = true
+        allow_hyphen_values = true,
+        value_parser = clap::value_parser!(u16).range(1..=20000)
     )]
     pub rate: u16,
     /// Frame mode: `bits` (the comparator's bit per taxel) or `raw` (8-bit levels; serial

@@ -42,6 +42,25 @@ pub fn log_clock() -> LogClock {
     *CLOCK.get_or_init(LogClock::wall_now)
 }
 
+/// Refuse a `--record` path that cannot be a new recording (a directory, or in a directory
+/// that does not exist), before any work: the recorder opens it only once the run starts.
+pub fn check_record_path(path: &Path) -> anyhow::Result<()> {
+    if path.is_dir() {
+        anyhow::bail!("--record {}: is a directory", path.display());
+    }
+    let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
+    if let Some(parent) = parent
+        && !parent.is_dir()
+    {
+        anyhow::bail!(
+            "--record {}: the directory {} does not exist",
+            path.display(),
+            parent.display()
+        );
+    }
+    Ok(())
+}
+
 /// Open `path` for recording and start writing what `subscriber` receives, on
 /// [`log_clock`].
 pub fn start(

@@ -3,6 +3,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
+use anyhow::Context as _;
 use clap::Args;
 use serde::Serialize;
 
@@ -154,16 +155,18 @@ struct Report<'a> {
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let plant = args.plant.plant(args.model, args.centre)?;
     let law = PushLaw::for_plant(&plant, args.gains)
-        .with_saturation(args.sat_deg.to_radians())?
-        .with_dead_band(args.dead_band)?
+        .with_saturation(args.sat_deg.to_radians())
+        .context("--sat-deg")?
+        .with_dead_band(args.dead_band)
+        .context("--dead-band")?
         .with_anti_windup(if args.anti_windup {
             AntiWindup::Conditional
         } else {
             AntiWindup::Off
         });
     let outline = match &args.outline {
-        Some(polygon) => Outline::new(polygon.0.clone())?,
-        None => Outline::square_pushed_at_corner(args.side)?,
+        Some(polygon) => Outline::new(polygon.0.clone()).context("--outline")?,
+        None => Outline::square_pushed_at_corner(args.side).context("--side")?,
     };
     let dynamics = if args.linear {
         Dynamics::Linear
@@ -171,7 +174,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         Dynamics::Nonlinear
     };
     let start = initial_state(&args, &plant);
-    let steps = StepConfig::new(args.t, args.dt, args.substeps)?;
+    let steps = StepConfig::new(args.t, args.dt, args.substeps).context("--t, --dt, --substeps")?;
     let trajectory = simulate_closed_loop(&plant, dynamics, &law, start, &steps)?;
     let gains = args
         .gains

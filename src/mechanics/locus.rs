@@ -42,12 +42,16 @@ impl LocusSpec {
                 "step {step} does not lead from {start} to {end}"
             )));
         }
-        let count = ((end - start) / step + 0.01).floor() as usize + 1;
-        if count > 1_000_000 {
+        // Counted in f64 first: a tiny step (1e-300) gives a count beyond usize, and the
+        // saturating cast plus one overflowed.
+        let span = ((end - start) / step + 0.01).floor();
+        if span.is_nan() || span >= 1_000_000.0 {
             return Err(MechanicsError::BadAngleRange(format!(
-                "has {count} angles, too many"
+                "has {:e} angles, more than 1000000",
+                span + 1.0
             )));
         }
+        let count = span as usize + 1;
         Ok(Self {
             angles: (0..count).map(|i| start + step * i as f64).collect(),
             band: (band.0.min(band.1), band.0.max(band.1)),
@@ -268,4 +272,22 @@ pub fn sliding_contact_locus(
 
 fn thesis_point(frame: &ThesisFrame, centre: CentreOfRotation) -> Option<Vec2> {
     centre.point().map(|p| frame.to_thesis(p))
+}
+
+#[cfg(test)]
+mod sweep_tests {
+    use super::*;
+
+    #[test]
+    fn a_sweep_with_too_many_angles_is_refused_not_overflowed() {
+        // 90° in steps of 1e-300 rad: ~1.6e300 angles, beyond usize; the count once
+        // overflowed in the cast. A million and one is refused, a million accepted.
+        let band = (0.0, 1.0);
+        assert!(matches!(
+            LocusSpec::sweep(0.0, 1.5, 1e-300, band),
+            Err(MechanicsError::BadAngleRange(_))
+        ));
+        assert!(LocusSpec::sweep(0.0, 1.0, 1e-6, band).is_err());
+        assert!(LocusSpec::sweep(0.0, 1.0, 1.0 / 999_998.0, band).is_ok());
+    }
 }

@@ -6,6 +6,7 @@ mod arm_cli;
 mod arm_emulate_cli;
 mod arm_serial_pty;
 mod arm_sim;
+mod bad_input;
 mod cli_calibrate;
 mod cli_locus;
 mod cli_place;

@@ -209,7 +209,7 @@ fn bad_input_is_refused_clearly() {
     );
     assert_refused("scan --sensor serial:/dev/null@fast", "baud `fast`");
     assert_refused("scan --frames 0", "--frames must be at least 1");
-    assert_refused("scan --rate 0", "rate 0 Hz");
+    assert_refused("scan --rate 0", "--rate");
     assert_refused("scan --sensor parallel:sim --mode raw", "bit mode");
     assert_refused(
         "scan --sensor replay:x --speed 0",
