@@ -322,3 +322,25 @@ fn a_recorded_run_replays_and_reprocesses_without_differences() {
         "{text}"
     );
 }
+
+/// A device that fails as the run starts (a link that hangs up at once) is valid input
+/// that stopped short: exit 1 with the stop reason, and with --json the summary document
+/// (issue 20: it exited 2 with nothing on stdout).
+#[test]
+fn a_device_failing_at_start_up_is_a_stop_with_its_summary() {
+    let out = common::reorient("run --headless --json --sensor emulated:hangup=0");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let doc: serde_json::Value =
+        serde_json::from_slice(&out.stdout).expect("one JSON document on stdout");
+    assert_eq!(doc["reached"], false);
+    assert_eq!(doc["stop_reason"]["reason"], "sensor_error");
+    assert!(
+        doc["stop_reason"]["message"]
+            .as_str()
+            .is_some_and(|m| m.contains("hung up")),
+        "{doc}"
+    );
+    assert_eq!(doc["duration_s"], 0.0);
+}
