@@ -73,21 +73,32 @@ pub struct PlanArgs {
     #[arg(long, value_enum, default_value = "tangent")]
     pub strategy: StrategyArg,
     /// Peg width and length W,L in mm.
-    #[arg(long, value_name = "W,L", default_value = "6.35,76.2")]
+    #[arg(
+        long,
+        value_name = "W,L",
+        default_value = "6.35,76.2",
+        allow_hyphen_values = true
+    )]
     pub peg: String,
     /// δ in mm instead of the computed locus fit.
-    #[arg(long, value_name = "MM")]
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub delta: Option<f64>,
     /// Usable |pushing angle| band A:B in degrees for arcs (§5.2.2: away from pure
     /// translation and from the ±30° saturation).
-    #[arg(long, value_name = "A:B", default_value = "2:30")]
+    #[arg(
+        long,
+        value_name = "A:B",
+        default_value = "2:30",
+        allow_hyphen_values = true
+    )]
     pub band: String,
     /// Tangent arcs' radius rule r₁ = K·r₂ (eq. 5.8).
     #[arg(
         long,
         value_name = "K",
         default_value_t = 1.0,
-        conflicts_with = "min_distance"
+        conflicts_with = "min_distance",
+        allow_hyphen_values = true
     )]
     pub radius_ratio: f64,
     /// Tangent arcs by the minimum distance travelled by the locus centre instead.
@@ -102,6 +113,10 @@ pub struct PlanArgs {
 }
 
 /// Plans; `Ok(false)` when the multi-push planner finds the valid target unreachable.
+/// The largest δ accepted (mm): a metre, far beyond any peg on a 56 mm pad; past ~1e150
+/// the tangent-arc geometry overflows.
+const MAX_DELTA_MM: f64 = 1000.0;
+
 pub fn run(args: &PlanArgs) -> Result<bool> {
     let start = pose(&args.from, "--from")?;
     let target = pose(&args.to, "--to")?;
@@ -131,9 +146,15 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
         );
     }
     if let Some(d) = args.delta
-        && !(d.is_finite() && d > 0.0)
+        && !(d.is_finite() && d > 0.0 && d <= MAX_DELTA_MM)
     {
-        bail!("--delta must be a positive number of mm, got {d}");
+        bail!("--delta must be in (0, {MAX_DELTA_MM}] mm, got {d}");
+    }
+    if !(args.radius_ratio.is_finite() && args.radius_ratio > 0.0) {
+        bail!(
+            "--radius-ratio: the radius ratio must be a finite number > 0, got {}",
+            args.radius_ratio
+        );
     }
     let peg = InGraspPeg {
         width_mm: width,
@@ -152,7 +173,8 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
         .push_geometry(&start, band, args.delta)
         .map_err(|e| match e {
             WorldError::PusherInGrasp => anyhow!(
-                "the pushed end must protrude beyond the pad, where the pusher can reach it"
+                "--peg {} at --from: the pushed end must protrude beyond the pad, where the pusher can reach it",
+                args.peg
             ),
             WorldError::OffSupport => anyhow!("the peg at the start pose is not on the pad"),
             other => anyhow!("push geometry at the start pose: {other}"),
