@@ -2,6 +2,10 @@
 //! curvilinear experiments 1–3) into docs/figures/table-*.svg: the corner's path with the
 //! block's outline every 2 s, and the φ, d and θ histories.
 //!
+//! And docs/figures/table-converge.svg: the listings' integrator against the default one
+//! (line experiment 1), and the law's δ of 35 mm against our block's 41.3 mm (curve
+//! experiment 1).
+//!
 //! Run: cargo run --release --example table_experiments
 
 use plotters::prelude::*;
@@ -56,10 +60,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     ];
     std::fs::create_dir_all("docs/figures")?;
     for (name, path, gains, duration) in cases {
+        // The listings' integrator (from t = 0, through saturation), as in the thesis's
+        // runs; `reorient run --scenario table` uses the default one.
         let config = TableSimConfig {
             path,
             gains,
             duration,
+            integrator_zone: f64::INFINITY,
+            anti_windup: reorient::control::AntiWindup::Off,
             ..TableSimConfig::default()
         };
         let run = run_table_experiment(&config)?;
@@ -71,6 +79,119 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             100.0 * run.saturated_fraction(config.saturation)
         );
     }
+    compare(
+        "docs/figures/table-converge.svg",
+        g(-10.0, -0.07, -0.0007),
+        g(-10.0, -0.1, -0.001),
+    )?;
+    Ok(())
+}
+
+/// Why the default table run differs from the thesis's: left, line experiment 1 with the
+/// listings' integrator (from t = 0, through saturation: h winds up, d overshoots by
+/// 5 mm and creeps back at the slow integral pole) and with the default one (h cleared
+/// until the loop is unsaturated within 3 mm of the path); right, curve experiment 1 on
+/// an arc of 240 mm with the law's δ = 35 mm (the thesis's) and 41.3 mm (our block's
+/// locus distance), on a 200 mm link so that the arm follows the arc for 44 s.
+fn compare(
+    file: &str,
+    line_gains: Gains,
+    arc_gains: Gains,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let line = |zone: f64, windup| TableSimConfig {
+        gains: line_gains,
+        integrator_zone: zone,
+        anti_windup: windup,
+        ..TableSimConfig::for_path(TablePath::Line)
+    };
+    let arc = |delta: f64| {
+        let mut config = TableSimConfig {
+            gains: arc_gains,
+            model_delta: delta,
+            duration: 44.0,
+            ..TableSimConfig::for_path(TablePath::Arc { rho: 240.0 })
+        };
+        config.cartesian.geometry.link_length = 200.0;
+        config
+    };
+    let panels: [(&str, Vec<(String, TableSimConfig)>); 2] = [
+        (
+            "line 1: d (mm) — the integrator",
+            vec![
+                (
+                    "listings' integrator (from t = 0)".into(),
+                    line(f64::INFINITY, reorient::control::AntiWindup::Off),
+                ),
+                (
+                    "default (cleared until unsaturated, |d| ≤ 3 mm)".into(),
+                    TableSimConfig {
+                        gains: line_gains,
+                        ..TableSimConfig::for_path(TablePath::Line)
+                    },
+                ),
+            ],
+        ),
+        (
+            "curve 1, ρ = 240 mm: d (mm) — the law's δ",
+            vec![
+                ("law δ = 35 mm (thesis)".into(), arc(35.0)),
+                ("law δ = 41.3 mm (our block)".into(), arc(41.3)),
+            ],
+        ),
+    ];
+    let root = SVGBackend::new(file, (1200, 500)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let root = root.titled(
+        "table testbed: why the thesis's gains behave differently here",
+        ("sans-serif", 18),
+    )?;
+    let halves = root.split_evenly((1, 2));
+    for (area, (caption, runs)) in halves.iter().zip(panels) {
+        let mut curves = Vec::new();
+        for (label, config) in runs {
+            let run = run_table_experiment(&config)?;
+            let points: Vec<(f64, f64)> = run.samples.iter().map(|s| (s.t, s.true_d)).collect();
+            println!(
+                "{file}: {caption}: {label}: final d {:+.3} mm, within 1 mm and 1° since {:?} s{}",
+                run.samples.last().map_or(f64::NAN, |s| s.true_d),
+                run.within_since(&reorient::runtime::table_sim::CONVERGENCE),
+                run.stopped
+                    .as_ref()
+                    .map_or(String::new(), |s| format!(" (stopped: {s})"))
+            );
+            curves.push((label, points));
+        }
+        let t_max = curves
+            .iter()
+            .flat_map(|(_, p)| p.iter().map(|q| q.0))
+            .fold(1.0, f64::max);
+        let mut chart = ChartBuilder::on(area)
+            .caption(caption, ("sans-serif", 15))
+            .margin(10)
+            .x_label_area_size(30)
+            .y_label_area_size(40)
+            .build_cartesian_2d(0.0..t_max, -8.0..50.0)?;
+        chart.configure_mesh().x_desc("t (s)").draw()?;
+        for (k, (label, points)) in curves.into_iter().enumerate() {
+            let colour = if k == 0 { RED } else { BLUE };
+            chart
+                .draw_series(LineSeries::new(points, &colour))?
+                .label(label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+        }
+        for band in [-1.0, 1.0] {
+            chart.draw_series(LineSeries::new(
+                [(0.0, band), (t_max, band)],
+                BLACK.mix(0.3),
+            ))?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+    }
+    root.present()?;
     Ok(())
 }
 

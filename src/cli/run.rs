@@ -7,6 +7,7 @@ use crate::cli::sensor_spec as spec;
 use anyhow::{Context, anyhow, bail};
 use clap::{Args, ValueEnum};
 use reorient::plan::sequencer::GainDesign;
+use reorient::record::metadata::Metadata;
 use reorient::runtime::live::{AfterStop, Pace, spawn};
 use reorient::runtime::lockstep::PegSim;
 use reorient::runtime::pipeline::{BoardBackend, Pipeline, PipelineConfig, SensorBackend};
@@ -14,9 +15,10 @@ use reorient::runtime::scenario::seeded_target;
 use reorient::runtime::scenario::{Scenario, Sensing};
 use reorient::runtime::settings::RunSettings;
 use reorient::runtime::step::RunSummary;
-use reorient::runtime::table_sim::{TablePath, TableSimConfig, run_table_experiment};
+use reorient::runtime::table_sim::{CONVERGENCE, TablePath, TableSimConfig, run_table_experiment};
 use reorient::scan::sim::SimConfig;
 use reorient::tactile::calibration::{Calibration, load_calibration};
+use reorient::telemetry::{Telemetry, TelemetryBus};
 use reorient_sensor::emulator::faults::FaultSpec;
 use serde::Serialize;
 
@@ -119,7 +121,7 @@ pub struct RunArgs {
     #[arg(long)]
     pub json: bool,
     /// End the run after this many simulated seconds (peg: the supervisor's time limit,
-    /// default 300; table: the experiment's length, default 30).
+    /// default 300; table: the experiment's length, default 120 on the line, 30 on an arc).
     #[arg(long, value_name = "S", value_parser = finite_number, allow_hyphen_values = true)]
     pub time_limit: Option<f64>,
     /// Pace the headless run: simulated seconds per wall second (default: as fast as
@@ -379,9 +381,10 @@ fn report(summary: &RunSummary, json: bool) -> anyhow::Result<()> {
 }
 
 /// The table scenario's summary: the same keys as the peg's, where "reached" means the
-/// block converged onto the path (|d| ≤ 1 mm, |φ| ≤ 1° at the end), and the final error
-/// is the offset d (y_mm) and heading error φ (angle_deg) from the path (x_mm: 0, the
-/// path has no end point).
+/// block converged onto the path (`table_sim::CONVERGENCE`: its corner within 1 mm of the
+/// path and its heading within 1° of the steady heading, held for the last 10 s), and the
+/// final error is the corner's offset d (y_mm) and the heading error (angle_deg) from the
+/// path (x_mm: 0, the path has no end point).
 #[derive(Debug, Serialize)]
 struct TableSummary {
     reached: bool,
@@ -391,6 +394,10 @@ struct TableSummary {
     saturated_fraction: f64,
     stop_reason: String,
     d_overshoot_mm: f64,
+    /// Since when the block has stayed within the bounds (s), if it is within them.
+    within_since_s: Option<f64>,
+    /// The block's steady heading on the path (0 on the line), degrees.
+    steady_phi_deg: f64,
 }
 
 fn time_limit(args: &RunArgs) -> anyhow::Result<Option<f64>> {
@@ -407,21 +414,103 @@ fn table_path(text: &str) -> anyhow::Result<TablePath> {
     let Some(rho) = text.strip_prefix("arc:") else {
         bail!("--path `{text}` must be `line` or `arc:RHO`");
     };
-    let rho = finite_number(rho).map_err(anyhow::Error::msg)?;
+    let rho = finite_number(rho).map_err(|e| anyhow!("--path `{text}`: {e}"))?;
     if rho <= 0.0 {
         bail!("--path arc:{rho}: the radius must be positive");
     }
     Ok(TablePath::Arc { rho })
 }
 
-fn run_table(args: &RunArgs) -> anyhow::Result<bool> {
-    if args.target.is_some() || args.strategy.is_some() || args.config.is_some() {
-        bail!("--target, --strategy and --config belong to the peg scenario");
+/// Flags of the peg scenario that the table scenario has no use for: it is refused
+/// with the flag's name rather than silently ignored.
+fn refuse_peg_flags(args: &RunArgs) -> anyhow::Result<()> {
+    let given = [
+        ("--target", args.target.is_some()),
+        ("--strategy", args.strategy.is_some()),
+        ("--config", args.config.is_some()),
+        ("--sensor", args.sensor != "sim"),
+        ("--board", args.board != "sim"),
+        ("--real-time", args.real_time),
+        ("--calibration", args.calibration.is_some()),
+        ("--seed", args.seed.is_some()),
+        ("--speed", args.speed.is_some()),
+        ("--live", args.live.live.is_some()),
+    ];
+    let refused: Vec<&str> = given
+        .iter()
+        .filter(|(_, present)| *present)
+        .map(|(flag, _)| *flag)
+        .collect();
+    if !refused.is_empty() {
+        bail!(
+            "{} belong{} to the peg scenario: the table scenario (the thesis's testbed, \
+             its flange encoder and the simulated arm, no tactile sensor) does not use {}",
+            refused.join(", "),
+            if refused.len() == 1 { "s" } else { "" },
+            if refused.len() == 1 { "it" } else { "them" }
+        );
     }
-    let mut config = TableSimConfig {
-        path: table_path(&args.path)?,
-        ..TableSimConfig::default()
+    Ok(())
+}
+
+/// The table run's settings as the recording's metadata.
+fn table_metadata(config: &TableSimConfig) -> anyhow::Result<Metadata> {
+    let path = match config.path {
+        TablePath::Line => serde_json::json!({"kind": "line"}),
+        TablePath::Arc { rho } => serde_json::json!({"kind": "arc", "rho_mm": rho}),
     };
+    let g = config.gains;
+    let value = serde_json::json!({
+        "scenario": "table",
+        "path": path,
+        "gains": [g.k_phi, g.k_d, g.k_i.unwrap_or(0.0)],
+        "model_delta_mm": config.model_delta,
+        "v0_mm_s": config.v0,
+        "saturation_deg": config.saturation.to_degrees(),
+        "phi0_deg": config.phi0.to_degrees(),
+        "d0_mm": config.d0,
+        "duration_s": config.duration,
+        "control_dt_s": config.control_dt,
+        "integrator_zone_mm": config.integrator_zone,
+        "block_side_mm": config.block.side_mm,
+        "flange_offset_mm": config.block.flange_offset_mm,
+    });
+    Metadata::new()
+        .with_json("config", &value)
+        .map_err(anyhow::Error::msg)
+}
+
+/// Write the table run's telemetry to `path` through the peg scenario's recorder.
+fn record_table(
+    path: &std::path::Path,
+    force: bool,
+    config: &TableSimConfig,
+    records: &[Telemetry],
+    json: bool,
+) -> anyhow::Result<()> {
+    let metadata = table_metadata(config)?;
+    let mut bus = TelemetryBus::new();
+    // Room for every record: the run is already computed, nothing need be dropped.
+    let subscriber = bus.subscribe(records.len() + 1);
+    let handle = start(path, force, &metadata, subscriber)?;
+    for record in records {
+        bus.publish(record);
+    }
+    // The stream ends with the bus: the recorder writes everything, then closes the file.
+    drop(bus);
+    let recorded = handle.wait()?;
+    if !json {
+        eprintln!(
+            "recorded {} records ({} dropped)",
+            recorded.records, recorded.dropped
+        );
+    }
+    Ok(())
+}
+
+fn run_table(args: &RunArgs) -> anyhow::Result<bool> {
+    refuse_peg_flags(args)?;
+    let mut config = TableSimConfig::for_path(table_path(&args.path)?);
     if let Some(text) = &args.gains {
         config.gains = gains(text).map_err(anyhow::Error::msg)?;
     }
@@ -432,14 +521,23 @@ fn run_table(args: &RunArgs) -> anyhow::Result<bool> {
     let Some(last) = run.samples.last() else {
         bail!("the table run produced no samples");
     };
-    let reached =
-        run.stopped.is_none() && last.d.abs() <= 1.0 && last.phi.abs() <= 1f64.to_radians();
+    if let Some(path) = &args.record {
+        record_table(
+            path,
+            args.force,
+            &config,
+            &run.telemetry(&config),
+            args.json,
+        )?;
+    }
+    let reached = run.converged(&CONVERGENCE);
+    let within_since = run.within_since(&CONVERGENCE);
     let summary = TableSummary {
         reached,
         final_error: reorient::runtime::step::FinalError {
             x_mm: 0.0,
-            y_mm: last.d,
-            angle_deg: last.phi.to_degrees(),
+            y_mm: last.true_d,
+            angle_deg: run.heading_error(last).to_degrees(),
         },
         duration_s: last.t,
         max_abs_theta_deg: run
@@ -449,23 +547,30 @@ fn run_table(args: &RunArgs) -> anyhow::Result<bool> {
             .fold(0.0, f64::max)
             .to_degrees(),
         saturated_fraction: run.saturated_fraction(config.saturation),
-        stop_reason: run.stopped.clone().unwrap_or_else(|| {
-            if reached {
-                "converged onto the path".into()
-            } else {
-                format!("time limit ({:.0} s) before converging", config.duration)
+        stop_reason: match (&run.stopped, within_since) {
+            (Some(reason), _) => reason.clone(),
+            (None, Some(t)) if reached => {
+                format!("converged onto the path (within 1 mm and 1° since t = {t:.1} s)")
             }
-        }),
+            (None, _) => format!(
+                "time limit ({:.0} s) before converging (within 1 mm and 1° for the last {:.0} s)",
+                config.duration, CONVERGENCE.hold_s
+            ),
+        },
         d_overshoot_mm: run.d_overshoot(),
+        within_since_s: within_since,
+        steady_phi_deg: run.steady_phi.to_degrees(),
     };
     if args.json {
         emit_json(&summary, true)?;
     } else {
         emit(&format!(
-            "{}\nfinal d {:+.3} mm, φ {:+.3}°; overshoot of d {:.2} mm; max |θ| {:.2}°\n",
+            "{}\nfinal d {:+.3} mm, φ − φ_ss {:+.3}° (φ_ss {:+.2}°); overshoot of d {:.2} mm; \
+             max |θ| {:.2}°\n",
             summary.stop_reason,
-            last.d,
+            last.true_d,
             summary.final_error.angle_deg,
+            summary.steady_phi_deg,
             summary.d_overshoot_mm,
             summary.max_abs_theta_deg
         ))?;

@@ -8,7 +8,7 @@
 use serde::Serialize;
 
 use crate::arm::cartesian::CartesianConfig;
-use crate::control::{Gains, PushLaw};
+use crate::control::{AntiWindup, Gains, PushLaw};
 use crate::estimate::{Observation, PathReference, path_state};
 use crate::geometry::Pose;
 use crate::geometry::{Vec2, rotation, unit};
@@ -47,6 +47,17 @@ pub struct TableSimConfig {
     pub control_dt: f64,
     pub physics_substeps: usize,
     pub cartesian: CartesianConfig,
+    /// Eq. 4.6's t₀, when the integrator is cleared and starts: h stays zero until the
+    /// first control step at which the law is unsaturated and |d| ≤ this (mm); from then
+    /// on it integrates d with conditional anti-windup. Integrating from t = 0, as the
+    /// listings do, winds h up over the saturated approach (≈ 600 mm·s by 30 s, k_i·h ≈
+    /// 24° of pushing angle with experiment 1's gains), and the integral's slow pole
+    /// (−0.012 /s) then drags d past the path for minutes. `f64::INFINITY` integrates from
+    /// the start (with the anti-windup).
+    pub integrator_zone: f64,
+    /// The law's anti-windup once the integrator runs (`Off`, with an infinite zone, is
+    /// the listings' integrator).
+    pub anti_windup: AntiWindup,
 }
 
 impl Default for TableSimConfig {
@@ -70,15 +81,42 @@ impl Default for TableSimConfig {
             control_dt: 0.05,
             physics_substeps: 10,
             cartesian: table_rails(),
+            integrator_zone: DEFAULT_INTEGRATOR_ZONE,
+            anti_windup: AntiWindup::Conditional,
         }
     }
 }
 
-/// The testbed's arm: the default geometry with rails long enough for a 30 s run at
-/// 10 mm/s (the thesis does not give their length).
+impl TableSimConfig {
+    /// The defaults for `path`: on the line a run of 120 s, long enough for experiment
+    /// 3's overdamped response (its slowest pole −0.02 /s) to settle within 1 mm and hold
+    /// it for 10 s; on an arc 30 s, what the arm's workspace allows (its 100 mm link
+    /// keeps the tip within ±100 mm of the rails, and the arc leaves that band).
+    pub fn for_path(path: TablePath) -> Self {
+        let duration = match path {
+            TablePath::Line => LINE_DURATION,
+            TablePath::Arc { .. } => 30.0,
+        };
+        Self {
+            path,
+            duration,
+            ..Self::default()
+        }
+    }
+}
+
+/// The default length of a run along the line (s): see [`TableSimConfig::for_path`].
+pub const LINE_DURATION: f64 = 120.0;
+
+/// The default of [`TableSimConfig::integrator_zone`] (mm): the integral starts once the
+/// contact is this close to the path and the input is out of saturation.
+pub const DEFAULT_INTEGRATOR_ZONE: f64 = 3.0;
+
+/// The testbed's arm: the default geometry with rails long enough for a 120 s run at
+/// 10 mm/s along the line (the thesis does not give their length).
 pub fn table_rails() -> CartesianConfig {
     let mut config = CartesianConfig::default();
-    config.geometry.prismatic.max = 600.0;
+    config.geometry.prismatic.max = 1300.0;
     config
 }
 
@@ -100,6 +138,10 @@ pub struct TableSample {
     /// The integral state h (mm·s) and the fraction of the path covered.
     pub h: f64,
     pub progress: f64,
+    /// The block's true φ (rad) and d (mm): its corner and diagonal against the path
+    /// (equal to `phi`, `d` without a flange offset).
+    pub true_phi: f64,
+    pub true_d: f64,
 }
 
 /// The outcome of an experiment.
@@ -108,6 +150,57 @@ pub struct TableRun {
     pub samples: Vec<TableSample>,
     /// Why it ended early, if it did.
     pub stopped: Option<String>,
+    /// The block's steady heading φ on the path (rad), by the exact mechanics
+    /// ([`steady_heading`]): 0 on the line.
+    pub steady_phi: f64,
+}
+
+/// When a table run counts as converged onto the path: the block's corner within `d_mm`
+/// of the path and its heading within `phi_rad` of the steady heading, held to the end
+/// of the run for at least `hold_s`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Convergence {
+    pub d_mm: f64,
+    pub phi_rad: f64,
+    pub hold_s: f64,
+}
+
+/// 1 mm and 1° of the path (issue 16), held for the last 10 s of the run.
+pub const CONVERGENCE: Convergence = Convergence {
+    d_mm: 1.0,
+    phi_rad: std::f64::consts::PI / 180.0,
+    hold_s: 10.0,
+};
+
+impl TableRun {
+    /// The heading error of a sample from the steady heading (rad).
+    pub fn heading_error(&self, s: &TableSample) -> f64 {
+        crate::geometry::wrap_angle(s.true_phi - self.steady_phi)
+    }
+
+    /// The time from which every sample to the end is within `criterion`'s bounds
+    /// (`None` when the last sample is outside them or the run stopped early).
+    pub fn within_since(&self, criterion: &Convergence) -> Option<f64> {
+        if self.stopped.is_some() {
+            return None;
+        }
+        let inside = |s: &TableSample| {
+            s.true_d.abs() <= criterion.d_mm && self.heading_error(s).abs() <= criterion.phi_rad
+        };
+        let last_outside = self.samples.iter().rposition(|s| !inside(s));
+        match last_outside {
+            None => self.samples.first().map(|s| s.t),
+            Some(k) => self.samples.get(k + 1).map(|s| s.t),
+        }
+    }
+
+    /// Whether the run converged: within the bounds for at least `hold_s` at its end.
+    pub fn converged(&self, criterion: &Convergence) -> bool {
+        match (self.within_since(criterion), self.samples.last()) {
+            (Some(since), Some(last)) => last.t - since >= criterion.hold_s,
+            _ => false,
+        }
+    }
 }
 
 impl TableRun {
@@ -243,31 +336,89 @@ fn table_plan(config: &TableSimConfig) -> PlanRecord {
     }
 }
 
+/// The path the contact should follow, as the state estimator takes it.
+fn path_reference(path: TablePath) -> PathReference {
+    match path {
+        TablePath::Line => PathReference::Line {
+            origin: Vec2::zeros(),
+            direction: Vec2::new(1.0, 0.0),
+            length: f64::INFINITY,
+        },
+        TablePath::Arc { rho } => PathReference::Arc {
+            centre: Vec2::new(0.0, -rho),
+            rho,
+            start_angle: std::f64::consts::FRAC_PI_2,
+            sweep: -std::f64::consts::TAU,
+        },
+    }
+}
+
+/// The block's steady heading φ on `path` by the exact mechanics (rad): 0 on the line;
+/// on the clockwise arc of radius ρ, the φ at which a push along the arc's tangent at the
+/// corner turns the block about the arc's centre (ω = −V/ρ), so that corner and block
+/// keep to the arc. Eq. 6.6's −δ/ρ is its straight-line-locus approximation. Found by
+/// bisection between φ = 0 (a push along the diagonal translates: ω = 0) and φ = −44.5°.
+pub fn steady_heading(block: &TableBlock, path: TablePath) -> Result<f64, String> {
+    let TablePath::Arc { rho } = path else {
+        return Ok(0.0);
+    };
+    // The corner is the contact: no flange offset between the pushed point and the push.
+    let block = TableBlock {
+        flange_offset_mm: 0.0,
+        ..*block
+    };
+    let omega_per_speed = |phi: f64| -> Result<f64, String> {
+        let angle = phi - std::f64::consts::FRAC_PI_4;
+        let position = -(rotation(angle) * block.contact_local());
+        let world =
+            SlidingWorld::new(block, Pose { position, angle }).map_err(|e| e.to_string())?;
+        let twist = world
+            .twist_at(&world.pose, Vec2::new(1.0, 0.0))
+            .map_err(|e| e.to_string())?;
+        Ok(twist.omega)
+    };
+    let target = -1.0 / rho;
+    let (mut lo, mut hi) = (-0.989 * std::f64::consts::FRAC_PI_4, 0.0);
+    if omega_per_speed(lo)? > target {
+        return Err(format!(
+            "arc radius {rho} mm: tighter than the block can be pushed around"
+        ));
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if omega_per_speed(mid)? < target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(0.5 * (lo + hi))
+}
+
 /// Run an experiment.
 pub fn run_table_experiment(config: &TableSimConfig) -> Result<TableRun, String> {
-    let (path, plant) = match config.path {
-        TablePath::Line => (
-            PathReference::Line {
-                origin: Vec2::zeros(),
-                direction: Vec2::new(1.0, 0.0),
-                length: f64::INFINITY,
-            },
-            Plant::straight_line(config.v0, config.model_delta),
-        ),
-        TablePath::Arc { rho } => (
-            PathReference::Arc {
-                centre: Vec2::new(0.0, -rho),
-                rho,
-                start_angle: std::f64::consts::FRAC_PI_2,
-                sweep: -std::f64::consts::TAU,
-            },
-            Plant::curvilinear(config.v0, config.model_delta, rho, [0.0, -rho]),
-        ),
+    let path = path_reference(config.path);
+    let plant = match config.path {
+        TablePath::Line => Plant::straight_line(config.v0, config.model_delta),
+        TablePath::Arc { rho } => {
+            Plant::curvilinear(config.v0, config.model_delta, rho, [0.0, -rho])
+        }
     };
+    let steady_phi = steady_heading(&config.block, config.path)?;
     let plant = plant.map_err(|e| e.to_string())?;
+    if !(config.integrator_zone >= 0.0) {
+        return Err(format!(
+            "integrator zone {} mm: must be ≥ 0",
+            config.integrator_zone
+        ));
+    }
     let law = PushLaw::for_plant(&plant, config.gains)
         .with_saturation(config.saturation)
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| e.to_string())?
+        .with_anti_windup(config.anti_windup);
+    // Eq. 4.6's t₀: the integrator is cleared until the loop first enters the region the
+    // linear design is made for (see `TableSimConfig::integrator_zone`).
+    let mut integrating = false;
     // The block with its corner at (0, d0) and its diagonal at φ0 from the path's tangent
     // (+x at the arc's top and along the line).
     let block = config.block;
@@ -277,7 +428,7 @@ pub fn run_table_experiment(config: &TableSimConfig) -> Result<TableRun, String>
     let position = corner - rotation(angle) * block.contact_local();
     let start = Pose { position, angle };
     let mut world = SlidingWorld::new(block, start).map_err(|e| e.to_string())?;
-    // The testbed's rails run along the path (X̂₀ = +x), the link starts along the
+    // The testbed's rails run along the x axis (X̂₀ = +x), the link starts along the
     // block's diagonal near the start of travel (Figs. 3.1, 3.2).
     let home = crate::arm::kinematics::JointPositions {
         d: config.cartesian.geometry.prismatic.min + 10.0,
@@ -309,11 +460,22 @@ pub fn run_table_experiment(config: &TableSimConfig) -> Result<TableRun, String>
             h,
             s: 0.0,
         });
-        if command.integrate {
+        integrating |= config.integrator_zone == f64::INFINITY
+            || (!command.saturated && state.d.abs() <= config.integrator_zone);
+        if integrating && command.integrate {
             h += state.d * dt;
         }
         let p = world.pose;
         let c = world.contact_point();
+        let truth = path_state(
+            &path,
+            &Observation {
+                contact: c,
+                heading: p.angle + std::f64::consts::FRAC_PI_4,
+                heading_age: 0.0,
+                heading_rate: 0.0,
+            },
+        );
         samples.push(TableSample {
             t: k as f64 * dt,
             phi: state.phi,
@@ -325,6 +487,8 @@ pub fn run_table_experiment(config: &TableSimConfig) -> Result<TableRun, String>
             heading,
             h,
             progress: state.progress,
+            true_phi: truth.phi,
+            true_d: truth.d,
         });
         let direction = unit(heading + state.world_pushing_angle(command.theta));
         if let Err(e) = arm.drive(direction, config.v0, dt) {
@@ -349,5 +513,9 @@ pub fn run_table_experiment(config: &TableSimConfig) -> Result<TableRun, String>
             break;
         }
     }
-    Ok(TableRun { samples, stopped })
+    Ok(TableRun {
+        samples,
+        stopped,
+        steady_phi,
+    })
 }

@@ -46,6 +46,7 @@ mod scan_replay;
 mod scan_serial;
 mod scan_sim;
 mod state_estimate;
+mod table_converge;
 mod tactile_calibration;
 mod tactile_pose_accuracy;
 mod world_bodies;

@@ -1,7 +1,8 @@
 //! The table world reproduces the character of the thesis's experiments (§4.5, §6.5):
 //! with the gains of experiments 1 and 2 the response overshoots, with experiment 3's
 //! larger k_φ it is overdamped; and the flange offset of §6.6 (the pushed corner ahead of
-//! the encoder shaft) reduces the damping further.
+//! the encoder shaft) reduces the damping further. These runs keep the listings'
+//! integrator (from t = 0, through saturation); `table_converge.rs` has the default one.
 
 use reorient::control::Gains;
 use reorient::runtime::table_sim::{TablePath, TableSimConfig, run_table_experiment};
@@ -23,6 +24,9 @@ fn overshoot(path: TablePath, g: Gains, duration: f64, offset: f64) -> f64 {
             flange_offset_mm: offset,
             ..Default::default()
         },
+        // The listings' integrator: from t = 0, no anti-windup (the thesis's runs).
+        integrator_zone: f64::INFINITY,
+        anti_windup: reorient::control::AntiWindup::Off,
         ..TableSimConfig::default()
     };
     let run = run_table_experiment(&config).unwrap();
