@@ -101,10 +101,14 @@ fn the_settings_file_is_laid_under_the_flags() {
 
 #[test]
 fn the_table_scenario_reports_the_experiment() {
-    let (json, _) = summary(&["run", "--headless", "--json", "--scenario", "table"]);
-    // Experiment 1 of §4.5 (docs/runtime.md): d overshoots by about 1 mm.
+    let (json, code) = summary(&["run", "--headless", "--json", "--scenario", "table"]);
+    // Experiment 1 of §4.5 (docs/runtime.md): with the integrator cleared until the loop
+    // is unsaturated near the path, it converges, overshooting by 0.26 mm (the listings'
+    // integrator: 5.1 mm).
+    assert_eq!(code, Some(0), "{json}");
+    assert_eq!(json["reached"], true, "{json}");
     let overshoot = json["d_overshoot_mm"].as_f64().unwrap();
-    assert!((0.5..2.0).contains(&overshoot), "{json}");
+    assert!(overshoot < 0.5, "{json}");
     assert!((json["max_abs_theta_deg"].as_f64().unwrap() - 30.0).abs() < 1e-6);
     let (arc, _) = summary(&[
         "run",

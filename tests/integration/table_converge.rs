@@ -74,8 +74,10 @@ fn real_cubic_roots([a, b, c]: [f64; 3]) -> Option<[f64; 3]> {
 fn the_linearised_loops_have_the_thesis_poles() {
     // (gains, V, ρ or line, the thesis's printed poles, the printed decimals of each).
     // Straight line: Simulations 1–3 (§4.4). Curvilinear: the gains of experiment 1 are
-    // Simulation 1's (V = 20, ρ = 100), experiments 2 and 3 are Simulations 6 and 7
-    // (V = 10, ρ = 240); Simulation 5's gains (−10, −0.08, −0.0007) are checked too.
+    // Simulation 1's, experiments 2 and 3 are Simulations 6 and 7; Simulation 5's gains
+    // (−10, −0.08, −0.0007) are checked too. The printed curvilinear poles are those of
+    // V = 10, ρ = 200 (Fig. 6.3's radius), not of the simulations' stated V and ρ
+    // (ARCHITECTURE.md; with V = 20, ρ = 100 Simulation 1's fast pole would be −3.23).
     // Simulation 7's middle pole is printed −.047; the polynomial's is −0.0477
     // (tests/integration/cli_poles.rs), so it is compared at the printed two figures.
     type Case = (Gains, f64, Option<f64>, [f64; 3], [u32; 3]);
@@ -96,29 +98,29 @@ fn the_linearised_loops_have_the_thesis_poles() {
         ),
         (
             gains(-10.0, -0.1, -0.001),
-            20.0,
-            Some(100.0),
+            10.0,
+            Some(200.0),
             [-1.6774, -0.1697, -0.01],
             [4, 4, 2],
         ),
         (
             gains(-10.0, -0.08, -0.0007),
             10.0,
-            Some(240.0),
+            Some(200.0),
             [-1.9285, -0.120, -0.0086],
             [4, 3, 4],
         ),
         (
             gains(-7.0, -0.08, -0.0007),
             10.0,
-            Some(240.0),
+            Some(200.0),
             [-0.9472, -0.2442, -0.0086],
             [4; 3],
         ),
         (
             gains(-20.0, -0.08, -0.0007),
             10.0,
-            Some(240.0),
+            Some(200.0),
             [-4.858, -0.047, -0.0086],
             [3, 2, 4],
         ),
