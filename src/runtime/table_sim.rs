@@ -406,7 +406,7 @@ pub fn run_table_experiment(config: &TableSimConfig) -> Result<TableRun, String>
     };
     let steady_phi = steady_heading(&config.block, config.path)?;
     let plant = plant.map_err(|e| e.to_string())?;
-    if !(config.integrator_zone >= 0.0) {
+    if config.integrator_zone.is_nan() || config.integrator_zone < 0.0 {
         return Err(format!(
             "integrator zone {} mm: must be ≥ 0",
             config.integrator_zone
