@@ -254,10 +254,11 @@ fn pause_freeze_strategy_recording_and_quit() {
         app.handle_key(key(KeyCode::Char(' '))),
         vec![Effect::Send(LoopCommand::Pause)]
     );
-    // s: the strategy after the one in force (one-step, the last of the cycle).
+    // s: the strategy after the one in force (one-step, the last of the cycle): the
+    // first, multi-push.
     assert_eq!(
         app.handle_key(key(KeyCode::Char('s'))),
-        vec![Effect::Send(LoopCommand::SetStrategy(Strategy::Tangent))]
+        vec![Effect::Send(LoopCommand::SetStrategy(Strategy::MultiPush))]
     );
     assert_eq!(
         app.handle_key(key(KeyCode::Char('e'))),

@@ -59,9 +59,11 @@ fn a_paced_run_keeps_to_the_wall_clock_and_obeys_pause() {
     let (a, b) = (paused_at.unwrap(), still.unwrap());
     assert!(b.0 > a.0, "time runs on while paused");
     assert!((b.1[0] - a.1[0]).abs() < 1e-6 && (b.1[1] - a.1[1]).abs() < 1e-6);
-    // The paced run took at least its simulated time over the speed.
+    // The paced run took at least its simulated time over the speed, less its last control
+    // period (the pacer sleeps before a period, not after the last one).
+    let period = Scenario::default().control_dt;
     assert!(
-        wall >= summary.duration_s / speed,
+        wall >= (summary.duration_s - period) / speed,
         "{wall} s of wall time for {} s at ×{speed}",
         summary.duration_s
     );
