@@ -85,8 +85,9 @@ pub struct ReorientConfig {
     /// estimated pose, it ends this close to the target (mm, rad); else a new plan. A new
     /// plan after every push would never end: from a pose a few µm off a plan's, the
     /// two-push sequences that finish it rarely solve on the sweep grid, so the cheapest
-    /// new plan has three pushes again (measured: a 2 mm sideways target, 12 replans and
-    /// still 4.8 mm away). Half the stopping tolerances: the error left for the feedback.
+    /// new plan has three pushes again, and the loop takes one push of each new plan
+    /// without ever finishing. Half the stopping tolerances: the error left for the
+    /// feedback.
     pub keep_plan_within: (f64, f64),
     /// The multi-push planner's settings (its pushing speed is [`Self::v0`]; its first
     /// end, the end the pusher is at).
@@ -508,13 +509,10 @@ impl Reorienter {
                     Err(why) => return Decision::NoPlan(why),
                 }
             } else {
-                self.replans += 1;
-                if self.replans > self.config.max_replans {
-                    return Decision::NoPlan(format!(
-                        "still {dp:.2} mm and {:.2}° from the target after {} replans",
-                        da.to_degrees(),
-                        self.config.max_replans
-                    ));
+                if let Some(out_of_replans) =
+                    Self::count_replan(&mut self.replans, self.config.max_replans, dp, da)
+                {
+                    return out_of_replans;
                 }
                 if let Err(why) = self.replan(&seen.pose) {
                     return Decision::NoPlan(why);
@@ -578,13 +576,10 @@ impl Reorienter {
                 };
             }
         }
-        self.replans += 1;
-        if self.replans > self.config.max_replans {
-            return Decision::NoPlan(format!(
-                "still {dp:.2} mm and {:.2}° from the target after {} replans",
-                da.to_degrees(),
-                self.config.max_replans
-            ));
+        if let Some(out_of_replans) =
+            Self::count_replan(&mut self.replans, self.config.max_replans, dp, da)
+        {
+            return out_of_replans;
         }
         let next = match self.fresh_multi_push_plan(&seen.pose) {
             Ok(plan) => self.track(plan, 0),
@@ -611,6 +606,19 @@ impl Reorienter {
             }
             Err(why) => Decision::NoPlan(why),
         }
+    }
+
+    /// Count one more replan in `replans`; the stop when that is more than `max`, with the
+    /// peg `dp` (mm) and `da` (rad) from the target. (Over the counter alone, so that it
+    /// can be called while the plan in force is borrowed.)
+    fn count_replan(replans: &mut usize, max: usize, dp: f64, da: f64) -> Option<Decision> {
+        *replans += 1;
+        (*replans > max).then(|| {
+            Decision::NoPlan(format!(
+                "still {dp:.2} mm and {:.2}° from the target after {max} replans",
+                da.to_degrees()
+            ))
+        })
     }
 
     /// Whether `plan` is feasible and ends within [`ReorientConfig::keep_plan_within`] of
