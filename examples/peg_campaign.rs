@@ -5,7 +5,11 @@
 //! the target reachable from the true start (robust plan), and how the run ended. Prints
 //! one line per run, every miss with its reason, and the table of docs/runtime.md.
 //!
-//! `cargo run --release --example peg_campaign -- [TARGETS] [FIRST_SEED]` (200 from 1)
+//! `cargo run --release --example peg_campaign -- [TARGETS] [FIRST_SEED] [tactile|ideal]
+//! [TOL_MM,TOL_DEG]` (200 from 1, tactile, 1 mm and 1°). With `ideal` the loop sees the
+//! world's true pose: what the planner and the push law do alone, without the estimator's
+//! error. The tolerances are the supervisor's; the sequencer stops 10 % inside them, as
+//! the default scenario's do.
 
 use reorient::plan::sequencer::multi_push_plan;
 use reorient::runtime::lockstep::PegSim;
@@ -25,14 +29,31 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let n: u64 = args.next().map_or(200, |s| s.parse().expect("TARGETS"));
     let first: u64 = args.next().map_or(1, |s| s.parse().expect("FIRST_SEED"));
-    let base = Scenario {
+    let ideal = match args.next().as_deref() {
+        None | Some("tactile") => false,
+        Some("ideal") => true,
+        Some(other) => panic!("sensing: tactile or ideal, not {other}"),
+    };
+    let tolerance: Option<(f64, f64)> = args.next().map(|s| {
+        let (a, b) = s.split_once(',').expect("TOL_MM,TOL_DEG");
+        (a.parse().expect("TOL_MM"), b.parse().expect("TOL_DEG"))
+    });
+    let mut base = Scenario {
         sensing: Sensing::Tactile(SimConfig::default()),
         ..Scenario::default()
     };
+    if let Some((mm, deg)) = tolerance {
+        base.supervisor.position_tolerance_mm = mm;
+        base.supervisor.angle_tolerance_deg = deg;
+        base.reorient.position_tolerance = 0.9 * mm;
+        base.reorient.angle_tolerance = (0.9 * deg).to_radians();
+    }
     let start = base.start;
     let (mut reached, mut plannable, mut plannable_reached) = (0, 0, 0);
     let (mut pos, mut ang, mut dur) = (Vec::new(), Vec::new(), Vec::new());
     let mut misses = Vec::new();
+    // The worst final error over the targets the planner calls reachable (mm, °).
+    let (mut worst_pos, mut worst_ang) = (0.0f64, 0.0f64);
     for seed in first..first + n {
         let target = seeded_target(seed, &base).expect("a target in the range");
         let reachable = multi_push_plan(
@@ -46,7 +67,11 @@ fn main() {
         .is_ok();
         let config = Scenario {
             target,
-            sensing: Sensing::Tactile(SimConfig::seeded(seed)),
+            sensing: if ideal {
+                Sensing::Ideal
+            } else {
+                Sensing::Tactile(SimConfig::seeded(seed))
+            },
             ..base.clone()
         };
         let s = PegSim::new(config).expect("a simulation").run();
@@ -75,6 +100,10 @@ fn main() {
             pos.push(e);
             ang.push(s.final_error.angle_deg.abs());
             dur.push(s.duration_s);
+            if reachable {
+                worst_pos = worst_pos.max(e);
+                worst_ang = worst_ang.max(s.final_error.angle_deg.abs());
+            }
         } else {
             misses.push(line);
         }
@@ -94,5 +123,9 @@ fn main() {
         median(&mut pos),
         median(&mut ang),
         median(&mut dur),
+    );
+    println!(
+        "sensing {}: worst final error of the reached planner-reachable targets {worst_pos:.3} mm, {worst_ang:.3}°",
+        if ideal { "ideal" } else { "tactile" }
     );
 }

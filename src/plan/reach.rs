@@ -10,7 +10,7 @@
 
 use super::PlanError;
 use super::multi_push::MultiPushRequest;
-use super::multi_push::search::{Linear, MAX_PUSHES, sequences};
+use super::multi_push::search::{Linear, MAX_PUSHES, ReachScreen, sequences};
 use crate::geometry::Vec2;
 use crate::geometry::{Pose, wrap_angle};
 use crate::world::peg::PegEnd;
@@ -149,46 +149,96 @@ pub fn reach(
     }
     region.validate()?;
     request.validate()?;
-    let models = request.end_models();
-    let ends: Vec<PegEnd> = models.iter().map(|m| m.end).collect();
-    let limits = request.search_limits_boxes();
-    let grid = request.config.grid.coarsened();
-    let (cols, rows) = (region.columns(), region.rows());
-    let mut out = Vec::with_capacity(angles.len());
-    let mut solutions = Vec::with_capacity(8);
-    for &angle in angles {
-        let turn = wrap_angle(angle - start.angle);
-        let mut linears: Vec<Linear> = Vec::new();
-        sequences(&ends, turn, &grid, |specs| {
-            if let Some(l) = Linear::new(start, specs, &models, &limits) {
-                linears.push(l);
-            }
-        });
-        // Fewest pushes first (the enumeration's order, kept stable).
-        linears.sort_by_key(|l| l.pushes_count());
-        let mut pushes = vec![None; cols * rows];
-        for j in 0..rows {
-            for i in 0..cols {
-                let p = region.point(i, j);
-                if limits.workspace.is_some_and(|w| !w.contains(p)) {
-                    continue;
-                }
-                'candidates: for l in &linears {
-                    l.solutions(p, false, &mut solutions);
-                    for u in &solutions {
-                        if l.path_ok(start, u, &limits) {
-                            pushes[j * cols + i] = Some(l.pushes_count().min(MAX_PUSHES) as u8);
-                            break 'candidates;
-                        }
-                    }
-                }
-            }
-        }
-        out.push(AngleReach { angle, pushes });
-    }
+    // The angles are independent: deal them over the machine's cores (scoped threads,
+    // each with its own sequences and scratch; interleaved, since the cost grows with the
+    // turn), then put them back in order.
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, angles.len().max(1));
+    let mut out: Vec<(usize, AngleReach)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..workers)
+            .map(|w| {
+                scope.spawn(move || {
+                    (w..angles.len())
+                        .step_by(workers)
+                        .map(|k| (k, reach_at_angle(start, angles[k], region, request)))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    });
+    out.sort_by_key(|(k, _)| *k);
+    let out: Vec<AngleReach> = out.into_iter().map(|(_, a)| a).collect();
     Ok(ReachMap {
         start: *start,
         region: *region,
         angles: out,
     })
+}
+
+/// The map at one target `angle` (rad): every sequence's affine map made once, then each
+/// grid point tried against them, fewest pushes first. A sequence whose first contact
+/// starts in the jaw is dropped at once, and at each point only the sequences whose
+/// [`ReachScreen`] passes are solved: both are the path checks' own first tests, so the
+/// map is the one the full checks give. The sequence that reached the previous point is
+/// tried first among those of its push count (neighbours are mostly reached alike), which
+/// changes the time, not the map.
+fn reach_at_angle(
+    start: &Pose,
+    angle: f64,
+    region: &ReachRegion,
+    request: &MultiPushRequest,
+) -> AngleReach {
+    let models = request.end_models();
+    let ends: Vec<PegEnd> = models.iter().map(|m| m.end).collect();
+    let limits = request.search_limits_boxes();
+    let grid = request.config.grid.coarsened();
+    let (cols, rows) = (region.columns(), region.rows());
+    let turn = wrap_angle(angle - start.angle);
+    let keep_out = limits.keep_out.as_ref();
+    let mut linears: Vec<Linear> = Vec::new();
+    sequences(&ends, turn, &grid, |specs| {
+        if let Some(l) = Linear::new(start, specs, &models, &limits)
+            && l.starts_clear(start.position, keep_out)
+        {
+            linears.push(l);
+        }
+    });
+    // Fewest pushes first (the enumeration's order, kept stable).
+    linears.sort_by_key(|l| l.pushes_count());
+    let screens: Vec<ReachScreen> = linears.iter().map(Linear::screen).collect();
+    let mut solutions = Vec::with_capacity(8);
+    let mut pushes = vec![None; cols * rows];
+    let mut last_hit: Option<usize> = None;
+    for j in 0..rows {
+        for i in 0..cols {
+            let p = region.point(i, j);
+            if limits.workspace.is_some_and(|w| !w.contains(p)) {
+                continue;
+            }
+            let mut reaches = |k: usize| {
+                let l = &linears[k];
+                screens[k].may_reach(p, keep_out) && {
+                    l.solutions(p, false, &mut solutions);
+                    solutions.iter().any(|u| l.path_ok(start, u, &limits))
+                }
+            };
+            // The previous point's sequence first; it counts only if no sequence of
+            // fewer pushes reaches this one.
+            let hint = last_hit.filter(|&k| reaches(k));
+            let fewer = hint.map_or(linears.len(), |k| {
+                linears.partition_point(|l| l.pushes_count() < linears[k].pushes_count())
+            });
+            let found = (0..fewer).find(|&k| reaches(k)).or(hint);
+            if let Some(k) = found {
+                pushes[j * cols + i] = Some(linears[k].pushes_count().min(MAX_PUSHES) as u8);
+            }
+            last_hit = found.or(last_hit);
+        }
+    }
+    AngleReach { angle, pushes }
 }

@@ -33,6 +33,7 @@ mod mechanics_sliding;
 mod plan_multi_push;
 mod plan_strategies;
 mod plant_control;
+mod reach_bound;
 mod recording;
 mod recording_fixtures;
 mod run_cli;

@@ -419,11 +419,18 @@ fn check_pose(what: &'static str, p: &Pose) -> Result<(), PlanError> {
     }
 }
 
-/// A candidate of the search: a sequence with its unknowns, and its cost.
+/// A candidate of the search: a sequence (its index in [`Candidates::linears`]) with its
+/// unknowns, and its cost. Small, so that sorting thousands of them moves little.
 pub(crate) struct Candidate {
-    pub linear: Linear,
+    pub linear: usize,
     pub u: [f64; MAX_PUSHES],
     pub cost: f64,
+}
+
+/// The search's candidates and the sequences they index.
+pub(crate) struct Candidates {
+    pub linears: Vec<Linear>,
+    pub found: Vec<Candidate>,
 }
 
 /// The transits a sequence makes and their total time.
@@ -446,14 +453,14 @@ pub(crate) fn candidates(
     target: &Pose,
     request: &MultiPushRequest,
     grid: &SweepGrid,
-) -> Vec<Candidate> {
+) -> Candidates {
     let models = request.end_models();
     let ends: Vec<PegEnd> = models.iter().map(|m| m.end).collect();
     let limits = request.search_limits_boxes();
     let transit = request.transit_time().unwrap_or(0.0);
     let v0 = request.config.push_speed_mm_s;
     let turn = wrap_angle(target.angle - start.angle);
-    let mut out = Vec::new();
+    let (mut linears, mut found) = (Vec::new(), Vec::new());
     let mut solutions = Vec::new();
     search::sequences(&ends, turn, grid, |specs| {
         let Some(linear) = Linear::new(start, specs, &models, &limits) else {
@@ -466,14 +473,15 @@ pub(crate) fn candidates(
         let transits = transit_count(request, &linear) as f64 * transit;
         for u in &solutions {
             let length: f64 = (0..linear.n).map(|k| linear.push_length(k, u[k])).sum();
-            out.push(Candidate {
-                linear: linear.clone(),
+            found.push(Candidate {
+                linear: linears.len(),
                 u: *u,
                 cost: length / v0 + transits,
             });
         }
+        linears.push(linear);
     });
-    out
+    Candidates { linears, found }
 }
 
 /// The cheapest multi-push plan from `start` to `target` (see the module's text for the
@@ -487,12 +495,13 @@ pub fn plan(
     check_pose("target", target)?;
     request.validate()?;
     let limits = request.search_limits_boxes();
-    let mut found = candidates(start, target, request, &request.config.grid);
+    let Candidates { linears, mut found } =
+        candidates(start, target, request, &request.config.grid);
     found.sort_by(|a, b| a.cost.total_cmp(&b.cost));
     let n = found.len();
     let best = found
         .into_iter()
-        .find(|c| c.linear.path_ok(start, &c.u, &limits))
+        .find(|c| linears[c.linear].path_ok(start, &c.u, &limits))
         .ok_or_else(|| PlanError::NoSolution {
             strategy: Strategy::MultiPush.name(),
             why: if n == 0 {
@@ -512,28 +521,39 @@ pub fn plan(
                 )
             },
         })?;
-    Ok(build(start, target, request, &best))
+    Ok(build(
+        start,
+        target,
+        request,
+        &linears[best.linear],
+        &best.u,
+    ))
 }
 
 /// The plan of a candidate: the segments and their poses by composition, each step checked
 /// against the nominal limits.
-fn build(start: &Pose, target: &Pose, request: &MultiPushRequest, c: &Candidate) -> MultiPushPlan {
-    let lin = &c.linear;
+fn build(
+    start: &Pose,
+    target: &Pose,
+    request: &MultiPushRequest,
+    lin: &Linear,
+    u: &[f64; MAX_PUSHES],
+) -> MultiPushPlan {
     let mut pose = *start;
     let mut at = request.config.initial_end;
     let mut steps = Vec::with_capacity(lin.n);
     let mut labels = Vec::new();
     let (mut length, mut transit_time, mut transits) = (0.0, 0.0, 0);
-    for k in 0..lin.n {
+    for (k, &uk) in u.iter().enumerate().take(lin.n) {
         let push = lin.pushes[k];
         let g = lin.geometry[k];
         let segment = match push.kind {
             PushKind::Arc { sweep } => Segment::Arc {
-                centre: lin.centre(k, &pose, c.u[k]),
+                centre: lin.centre(k, &pose, uk),
                 sweep,
             },
             PushKind::Axial => Segment::Translation {
-                offset: pose.direction_to_world(g.ptl()) * c.u[k],
+                offset: pose.direction_to_world(g.ptl()) * uk,
             },
         };
         let transit_before = match at {
@@ -566,7 +586,7 @@ fn build(start: &Pose, target: &Pose, request: &MultiPushRequest, c: &Candidate)
             radius: RadiusRule::Ratio(1.0),
         };
         let step = nominal.step(pose, segment, g);
-        let path = lin.push_length(k, c.u[k]);
+        let path = lin.push_length(k, uk);
         length += path;
         labels.push(format!(
             "{} {}",

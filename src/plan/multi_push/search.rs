@@ -106,6 +106,16 @@ pub struct Linear {
     pub offset: Vec2,
     /// The geometry of each push's end.
     pub geometry: [PushGeometry; MAX_PUSHES],
+    /// Each push's contact turned into the pad frame's orientation before and after the
+    /// push (R(φ_k)·c, R(φ_{k+1})·c): the orientations are fixed by the sweeps, so the
+    /// path checks need no trigonometry per candidate.
+    contact_turned: [(Vec2, Vec2); MAX_PUSHES],
+    /// R(φ_k)·L_e and R(φ_k)·n_e of each push: its turn's centre offset from the peg's
+    /// centre is their combination with s.
+    centre_turned: [(Vec2, Vec2); MAX_PUSHES],
+    /// The bounding box (min, max) of every end centre the unknowns' intervals give:
+    /// offset + Σ a_k [lo_k, hi_k].
+    image: (Vec2, Vec2),
     solver: Solver,
 }
 
@@ -136,6 +146,8 @@ impl Linear {
         let mut a = [Vec2::zeros(); MAX_PUSHES];
         let mut interval = [(0.0, 0.0); MAX_PUSHES];
         let mut geometry = [models.first()?.geometry; MAX_PUSHES];
+        let mut contact_turned = [(Vec2::zeros(), Vec2::zeros()); MAX_PUSHES];
+        let mut centre_turned = [(Vec2::zeros(), Vec2::zeros()); MAX_PUSHES];
         let mut offset = start.position;
         for (k, push) in pushes.iter().enumerate() {
             specs[k] = *push;
@@ -144,6 +156,7 @@ impl Linear {
             geometry[k] = g;
             let phi = angles[k];
             let r_phi = rotation(phi);
+            centre_turned[k] = (r_phi * g.locus_centre(), r_phi * g.locus_direction());
             match push.kind {
                 PushKind::Arc { sweep } => {
                     let m = (Matrix2::identity() - rotation(sweep)) * r_phi;
@@ -164,6 +177,14 @@ impl Linear {
                 }
             }
             offset += base[k];
+            contact_turned[k] = (r_phi * g.contact, rotation(angles[k + 1]) * g.contact);
+        }
+        let (mut lo, mut hi) = (offset, offset);
+        for k in 0..n {
+            let (u0, u1) = interval[k];
+            let (e0, e1) = (a[k] * u0, a[k] * u1);
+            lo += e0.inf(&e1);
+            hi += e0.sup(&e1);
         }
         let last = angles[n];
         for angle in angles.iter_mut().skip(n + 1) {
@@ -209,8 +230,25 @@ impl Linear {
             interval,
             offset,
             geometry,
+            contact_turned,
+            centre_turned,
+            image: (lo, hi),
             solver,
         })
+    }
+
+    /// Whether the first push may start at `start`: its contact outside `keep_out` (the
+    /// first of [`Linear::path_ok`]'s checks that depends on the sequence alone).
+    pub fn starts_clear(&self, start: Vec2, keep_out: Option<&Workspace>) -> bool {
+        keep_out.is_none_or(|j| !j.contains_strictly(start + self.contact_turned[0].0))
+    }
+
+    /// The screen of whether a target may be reached at all (see [`ReachScreen`]).
+    pub fn screen(&self) -> ReachScreen {
+        ReachScreen {
+            image: self.image,
+            last_contact: self.contact_turned[self.n - 1].1,
+        }
     }
 
     /// The number of pushes.
@@ -329,47 +367,58 @@ impl Linear {
         pose.to_world(g.locus_centre() + g.locus_direction() * s)
     }
 
+    /// The peg's centre before each push and at the end for unknowns `u` (the affine
+    /// formula, as [`Linear::poses`] without the orientations).
+    fn positions(&self, start: Vec2, u: &[f64; MAX_PUSHES]) -> [Vec2; MAX_PUSHES + 1] {
+        let mut p = [start; MAX_PUSHES + 1];
+        for k in 0..self.n {
+            p[k + 1] = p[k] + self.base[k] + self.a[k] * u[k];
+        }
+        p
+    }
+
     /// Whether every push keeps the centre in the workspace and the pushed contact out of
     /// the keep-out box along its whole path: the ends of each step first (cheap), then
-    /// the exact swept tests.
+    /// the exact swept tests. The turned contacts and locus vectors are the ones
+    /// [`Linear::new`] made, so the checks are the same as on [`Linear::poses`].
     pub fn path_ok(&self, start: &Pose, u: &[f64; MAX_PUSHES], limits: &SearchLimits) -> bool {
-        let poses = self.poses(start, u);
+        let p = self.positions(start.position, u);
         for k in 0..self.n {
-            let (from, to) = (poses[k], poses[k + 1]);
-            let contact = self.geometry[k].contact;
+            let (from, to) = (p[k], p[k + 1]);
+            let (c_from, c_to) = self.contact_turned[k];
             if let Some(w) = &limits.workspace
-                && !(w.contains(from.position) && w.contains(to.position))
+                && !(w.contains(from) && w.contains(to))
             {
                 return false;
             }
             if let Some(j) = &limits.keep_out
-                && (j.contains_strictly(from.to_world(contact))
-                    || j.contains_strictly(to.to_world(contact)))
+                && (j.contains_strictly(from + c_from) || j.contains_strictly(to + c_to))
             {
                 return false;
             }
         }
         for k in 0..self.n {
-            let from = poses[k];
-            let contact = from.to_world(self.geometry[k].contact);
+            let (from, to) = (p[k], p[k + 1]);
+            let (c_from, c_to) = self.contact_turned[k];
             let ok = match self.pushes[k].kind {
                 PushKind::Arc { sweep } => {
-                    let c = self.centre(k, &from, u[k]);
+                    let (l, n) = self.centre_turned[k];
+                    let c = from + l + n * u[k];
                     limits
                         .workspace
-                        .is_none_or(|w| swept::arc_inside(c, from.position, sweep, &w))
-                        && limits
-                            .keep_out
-                            .is_none_or(|j| swept::arc_avoids(c, contact, sweep, &j))
+                        .is_none_or(|w| swept::arc_inside_to(c, from, to, sweep, &w))
+                        && limits.keep_out.is_none_or(|j| {
+                            swept::arc_avoids_to(c, from + c_from, to + c_to, sweep, &j)
+                        })
                 }
                 PushKind::Axial => {
                     let offset = self.a[k] * u[k];
                     limits
                         .workspace
-                        .is_none_or(|w| swept::segment_inside(from.position, offset, &w))
+                        .is_none_or(|w| swept::segment_inside(from, offset, &w))
                         && limits
                             .keep_out
-                            .is_none_or(|j| swept::segment_avoids(contact, offset, &j))
+                            .is_none_or(|j| swept::segment_avoids(from + c_from, offset, &j))
                 }
             };
             if !ok {
@@ -377,6 +426,30 @@ impl Linear {
             }
         }
         true
+    }
+}
+
+/// The cheapest part of [`Linear::path_ok`], judged once per target before any solving,
+/// kept apart from the sequence (a few words, so a map's scan over thousands of them stays
+/// in cache): the box of every end centre the unknowns' intervals give, and the last
+/// push's contact relative to the peg's centre at the end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReachScreen {
+    image: (Vec2, Vec2),
+    last_contact: Vec2,
+}
+
+impl ReachScreen {
+    /// Whether `target` is inside the box (with a rounding slack) with the last push's
+    /// contact there outside `keep_out`.
+    pub fn may_reach(&self, target: Vec2, keep_out: Option<&Workspace>) -> bool {
+        let slack = 1e-9 * (1.0 + target.norm());
+        let (lo, hi) = self.image;
+        let inside = target.x >= lo.x - slack
+            && target.x <= hi.x + slack
+            && target.y >= lo.y - slack
+            && target.y <= hi.y + slack;
+        inside && keep_out.is_none_or(|j| !j.contains_strictly(target + self.last_contact))
     }
 }
 

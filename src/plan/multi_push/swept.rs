@@ -23,12 +23,22 @@ fn angle_on_arc(a: f64, a0: f64, sweep: f64) -> bool {
     d > END_SLACK && d < sweep.abs() - END_SLACK
 }
 
+/// Where `p0` ends after turning by `sweep` about `centre`.
+fn arc_end(centre: Vec2, p0: Vec2, sweep: f64) -> Vec2 {
+    centre + crate::geometry::rotation(sweep) * (p0 - centre)
+}
+
 /// The bounding box (min, max) of the arc traced by `p0` turning by `sweep` about `centre`.
 pub fn arc_bounds(centre: Vec2, p0: Vec2, sweep: f64) -> (Vec2, Vec2) {
+    arc_bounds_to(centre, p0, arc_end(centre, p0, sweep), sweep)
+}
+
+/// [`arc_bounds`] with the arc's end `p1` given (the planner knows it from the affine
+/// formula, which saves the rotation).
+pub fn arc_bounds_to(centre: Vec2, p0: Vec2, p1: Vec2, sweep: f64) -> (Vec2, Vec2) {
     let rel = p0 - centre;
     let r = rel.norm();
     let a0 = rel.y.atan2(rel.x);
-    let p1 = centre + crate::geometry::rotation(sweep) * rel;
     let mut lo = p0.inf(&p1);
     let mut hi = p0.sup(&p1);
     for (k, dir) in [
@@ -52,14 +62,23 @@ pub fn arc_bounds(centre: Vec2, p0: Vec2, sweep: f64) -> (Vec2, Vec2) {
 
 /// The arc stays inside the closed box.
 pub fn arc_inside(centre: Vec2, p0: Vec2, sweep: f64, w: &Workspace) -> bool {
-    let (lo, hi) = arc_bounds(centre, p0, sweep);
+    arc_inside_to(centre, p0, arc_end(centre, p0, sweep), sweep, w)
+}
+
+/// [`arc_inside`] with the arc's end `p1` given.
+pub fn arc_inside_to(centre: Vec2, p0: Vec2, p1: Vec2, sweep: f64, w: &Workspace) -> bool {
+    let (lo, hi) = arc_bounds_to(centre, p0, p1, sweep);
     lo.x >= w.min.x && lo.y >= w.min.y && hi.x <= w.max.x && hi.y <= w.max.y
 }
 
 /// The arc never enters the open box.
 pub fn arc_avoids(centre: Vec2, p0: Vec2, sweep: f64, k: &Workspace) -> bool {
+    arc_avoids_to(centre, p0, arc_end(centre, p0, sweep), sweep, k)
+}
+
+/// [`arc_avoids`] with the arc's end `p1` given.
+pub fn arc_avoids_to(centre: Vec2, p0: Vec2, p1: Vec2, sweep: f64, k: &Workspace) -> bool {
     let rel = p0 - centre;
-    let p1 = centre + crate::geometry::rotation(sweep) * rel;
     if k.contains_strictly(p0) || k.contains_strictly(p1) {
         return false;
     }
