@@ -39,6 +39,7 @@ mod recording_fixtures;
 mod run_cli;
 mod runtime_campaign;
 mod runtime_faults;
+mod runtime_ideal;
 mod runtime_live;
 mod runtime_peg_sim;
 mod runtime_pipeline;
