@@ -7,10 +7,9 @@ use anyhow::{Context, Result, anyhow};
 use clap::Args;
 use reorient::runtime::live::{AfterStop, Pace, spawn};
 use reorient::runtime::lockstep::PegSim;
-use reorient::runtime::scenario::seeded_target;
-use reorient::runtime::scenario::{Scenario, Sensing};
-use reorient::scan::sim::SimConfig;
+use reorient::runtime::scenario::Scenario;
 use reorient::tactile::calibration::Calibration;
+use reorient::tui::demo::{Demo, dashboard_scenario};
 use reorient::tui::progress::with_progress;
 use reorient::tui::{App, DashboardError, keys, run_live};
 
@@ -29,8 +28,11 @@ use super::session_recording::{RECORDER_CAPACITY, dashboard_toggle, run_metadata
 /// picked with the seed, in real time. The dashboard shows the raw levels and the contact image with the pose,
 /// the states, their time histories, a top-down view and the loop's health; it calibrates
 /// the threshold and the creep, and commands the loop. It needs a terminal of at least
-/// 132×44 cells. After the target is reached the loop waits for a new one (t or the arrow
-/// keys). The stop is said in words with what to do next; every command is acknowledged
+/// 132×44 cells. With no --target the dashboard demonstrates: after each target is reached
+/// (or the loop stops short of it) a countdown of a few seconds runs on the status line,
+/// then the next seeded target is sent (n sends it at once; --once stops after the
+/// first). With --target it waits for a new one (t, the arrow keys, or n for a seeded
+/// one). The stop is said in words with what to do next; every command is acknowledged
 /// when the loop's records show it in force, or refused with the reason. `e` is the
 /// emergency stop (a red banner); `R` asks the loop to reset it. With NO_COLOR set the
 /// images' overlays are drawn as glyphs. Without a terminal it exits 2; SIGTERM and
@@ -51,6 +53,10 @@ pub struct DashboardArgs {
     /// (rotation within ±30°, the centre within 5 mm; no filter).
     #[arg(long, allow_hyphen_values = true)]
     pub target: Option<String>,
+    /// Stop the demonstration after the first target: wait for the user instead of
+    /// counting down to the next seeded target.
+    #[arg(long)]
+    pub once: bool,
     /// The planning strategy; default multi-push (a pusher at each end).
     #[arg(long, value_enum)]
     pub strategy: Option<StrategyArg>,
@@ -69,6 +75,7 @@ impl Default for DashboardArgs {
             seed: 0,
             calibration: "calibration.toml".into(),
             target: None,
+            once: false,
             strategy: None,
             record_dir: PathBuf::from("."),
             live: LiveArgs::default(),
@@ -97,36 +104,41 @@ pub fn require_terminal() -> Result<()> {
 /// Open the dashboard until the user quits.
 pub fn run(args: DashboardArgs) -> Result<()> {
     require_terminal()?;
-    let mut config = Scenario {
-        sensing: Sensing::Tactile(SimConfig::seeded(args.seed)),
-        ..Scenario::default()
+    let given = match &args.target {
+        Some(text) => Some(pose(text, "--target")?),
+        None => None,
+    };
+    // The search takes seconds for some seeds: say so on the screen meanwhile.
+    let seed = args.seed;
+    let found = with_progress(
+        &format!("searching for a reachable target with seed {seed}"),
+        move || dashboard_scenario(seed),
+    );
+    let mut config = match ended_by_signal(found)? {
+        Some(config) => config.context("no target for the dashboard")?,
+        None => return Ok(()),
     };
     if let Some(strategy) = args.strategy {
         config.reorient.strategy = strategy.into();
     }
-    config.target = match &args.target {
-        Some(text) => pose(text, "--target")?,
-        None => {
-            // The search takes seconds for some seeds: say so on the screen meanwhile.
-            let search = config.clone();
-            let seed = args.seed;
-            let found = with_progress(
-                &format!("searching for a reachable target with seed {seed}"),
-                move || seeded_target(seed, &search),
-            );
-            match ended_by_signal(found)? {
-                Some(target) => target.context("no target for the dashboard")?,
-                None => return Ok(()),
-            }
-        }
-    };
-    open(
+    if let Some(target) = given {
+        config.target = target;
+    }
+    // The demonstration's next target is the next seed's; it goes on by itself only
+    // without --target and --once.
+    let demo = Demo::new(
+        seed.wrapping_add(1),
+        config.start,
+        given.is_none() && !args.once,
+    );
+    open_with(
         config,
         args.speed,
         args.calibration,
         args.record_dir,
         None,
         &args.live,
+        demo,
     )
 }
 
@@ -136,12 +148,34 @@ pub fn run(args: DashboardArgs) -> Result<()> {
 /// the calibration view's `w`) is the one in force; `live` serves the stream to live
 /// clients, whose commands (with `--live-commands`) go to the loop beside the keys'.
 pub fn open(
+    config: Scenario,
+    speed: f64,
+    calibration_path: String,
+    record_dir: PathBuf,
+    calibration: Option<&Calibration>,
+    live: &LiveArgs,
+) -> Result<()> {
+    let demo = Demo::new(1, config.start, false);
+    open_with(
+        config,
+        speed,
+        calibration_path,
+        record_dir,
+        calibration,
+        live,
+        demo,
+    )
+}
+
+/// [`open`] with the demonstration `demo`.
+fn open_with(
     mut config: Scenario,
     speed: f64,
     calibration_path: String,
     record_dir: PathBuf,
     calibration: Option<&Calibration>,
     live: &LiveArgs,
+    demo: Demo,
 ) -> Result<()> {
     config.frame_mode = FrameMode::Raw;
     let metadata = run_metadata(&config, calibration)?;
@@ -165,7 +199,8 @@ pub fn open(
             })
             .context("cannot start the live commands' thread")?;
     }
-    let app = App::live(true, calibration_path);
+    let mut app = App::live(true, calibration_path);
+    app.demo = demo;
     let toggle = dashboard_toggle(record_dir, metadata, tap);
     let shown = ended_by_signal(run_live(app, handle, telemetry, Some(toggle)))
         .context("the dashboard failed");

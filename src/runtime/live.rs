@@ -34,7 +34,8 @@ pub enum AfterStop {
     End,
     /// Wait for the operator: a new target starts a new reorientation from where the peg
     /// is; `Quit` (or dropping the handle) ends the thread. An emergency stop stays
-    /// stopped.
+    /// stopped (a new target is taken but not pursued) until `ResetEmergencyStop`, which
+    /// resumes toward the target in force.
     AwaitCommands,
 }
 
@@ -137,10 +138,13 @@ fn run_loop(
                 Ok(command @ LoopCommand::SetTarget(_)) if !final_stop => {
                     sim.rearm();
                     obey(&mut sim, command, refused);
-                    started = (Instant::now(), sim.now());
                 }
                 Ok(command) => obey(&mut sim, command, refused),
                 Err(RecvTimeoutError::Timeout) => sim.monitor(),
+            }
+            if sim.stopped().is_none() {
+                // A new run (a target, a reset emergency stop): paced from now.
+                started = (Instant::now(), sim.now());
             }
             continue;
         }

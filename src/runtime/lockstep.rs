@@ -241,6 +241,11 @@ impl PegSim {
     /// runs with it held, so that every view, the threshold, the hold test and a recording
     /// keep working after a stop (the loop never goes dead).
     pub fn monitor(&mut self) {
+        // A stop that came while stopped (the emergency stop replacing a target reached)
+        // is published as every other stop is.
+        if let Some(reason) = self.supervisor.stopped().cloned() {
+            self.publish_stop_once(&reason);
+        }
         // A sensor that fails while stopped changes nothing of the stop; the status
         // record says the scanner's state.
         let _ = self.observe();
@@ -430,6 +435,16 @@ impl PegSim {
     /// Obey the operator. Errors (a gain that is not finite, a threshold the scanner
     /// refuses) change nothing.
     pub fn command(&mut self, command: LoopCommand) -> Result<(), String> {
+        match command {
+            LoopCommand::ResetEmergencyStop => return self.reset_emergency_stop(),
+            LoopCommand::EmergencyStop
+                if self.supervisor.stopped() != Some(&StopReason::EmergencyStop) =>
+            {
+                // A new stop (over a run or over an earlier stop): published afresh.
+                self.stop_published = false;
+            }
+            _ => {}
+        }
         let effect = obey_operator(
             command,
             &mut self.reorienter,
@@ -514,11 +529,30 @@ impl PegSim {
     }
 
     /// Start a new run from where the peg is after a stop (not after an emergency stop,
-    /// which only a new simulation clears).
+    /// which only [`PegSim::reset_emergency_stop`] clears).
     pub fn rearm(&mut self) {
         if matches!(self.supervisor.stopped(), Some(StopReason::EmergencyStop)) {
             return;
         }
+        self.begin_run();
+    }
+
+    /// Clear the emergency stop in force: the run goes on where the stop caught it — the
+    /// sequencer's plan and a pusher's transit as they were, the peg held meanwhile — or
+    /// toward a target given while stopped (which the sequencer plans afresh). Refused
+    /// when no emergency stop is in force.
+    pub fn reset_emergency_stop(&mut self) -> Result<(), String> {
+        if self.supervisor.stopped() != Some(&StopReason::EmergencyStop) {
+            return Err("no emergency stop is in force".into());
+        }
+        // The run's counts and its start stay: it is the same run, resumed.
+        self.supervisor.rearm(self.now());
+        self.stop_published = false;
+        Ok(())
+    }
+
+    /// The supervisor re-armed and the run's counts cleared, from now and here.
+    fn begin_run(&mut self) {
         self.supervisor.rearm(self.now());
         self.stop_published = false;
         self.paused = false;

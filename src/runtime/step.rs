@@ -213,7 +213,7 @@ pub fn obey_operator(
         LoopCommand::SetThreshold(level) => CommandEffect::Threshold(level),
         LoopCommand::SetCreepCompensation(law) => CommandEffect::CreepCompensation(law),
         LoopCommand::EmergencyStop => {
-            supervisor.stop(StopReason::EmergencyStop);
+            supervisor.emergency_stop();
             CommandEffect::StopAxes
         }
         LoopCommand::ResetEmergencyStop => {

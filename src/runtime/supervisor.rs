@@ -137,6 +137,19 @@ impl Supervisor {
         self.stopped.get_or_insert(reason)
     }
 
+    /// The operator's emergency stop: it replaces any stop already latched (a target
+    /// reached, no plan...), so that only its reset lets the arm move again — except the
+    /// operator's quit, which ends the run anyway. Whether the latched reason changed.
+    pub fn emergency_stop(&mut self) -> bool {
+        match self.stopped {
+            Some(StopReason::EmergencyStop | StopReason::OperatorQuit) => false,
+            _ => {
+                self.stopped = Some(StopReason::EmergencyStop);
+                true
+            }
+        }
+    }
+
     /// Check one cycle; returns the (latched) reason to stop, if any. Faults come first,
     /// then the target.
     pub fn check(&mut self, seen: &Observations) -> Option<&StopReason> {

@@ -100,6 +100,8 @@ pub struct App {
     pub calibration_path: String,
     /// Colours are off (NO_COLOR): the images and overlays are drawn as glyphs.
     pub plain: bool,
+    /// The continuous demonstration ([`super::demo`]).
+    pub demo: super::demo::Demo,
 }
 
 impl App {
@@ -124,6 +126,7 @@ impl App {
             telemetry_dropped: 0,
             calibration_path: calibration_path.into(),
             plain: super::heatmap::colours_off(),
+            demo: super::demo::Demo::default(),
         }
     }
 
@@ -187,7 +190,7 @@ impl App {
     }
 
     /// Send `command` to the loop, acknowledged in the message area.
-    fn ask(&mut self, command: LoopCommand) -> Vec<Effect> {
+    pub(super) fn ask(&mut self, command: LoopCommand) -> Vec<Effect> {
         self.notices.sent(&command);
         vec![Effect::Send(command)]
     }
@@ -228,6 +231,7 @@ impl App {
             }
             Action::EmergencyStop => return self.ask(LoopCommand::EmergencyStop),
             Action::ResetEmergencyStop => return self.reset_emergency_stop(),
+            Action::NextDemoTarget => return self.next_demo_target(),
             Action::Record => return self.toggle_recording(),
             Action::ToggleCalibration => {
                 self.view = match self.view {
@@ -368,6 +372,13 @@ impl App {
             return self.ask(LoopCommand::SetCreepCompensation(None));
         }
         let Some(fit) = self.calibration.fitted() else {
+            if self.calibration.fitting.is_some() {
+                self.say(
+                    Tone::Refused,
+                    "the creep fit is still running: m once it is done",
+                );
+                return Vec::new();
+            }
             self.say(
                 Tone::Refused,
                 "no creep fit yet: run a hold test first (h, wait, h)",

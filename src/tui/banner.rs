@@ -8,8 +8,8 @@ use ratatui::widgets::{Block, Paragraph, Wrap};
 
 use super::app::App;
 
-/// The banner's height in rows (a border and two lines).
-pub const BANNER_H: u16 = 4;
+/// The banner's height in rows (a border and three lines: the first wraps at 132 columns).
+pub const BANNER_H: u16 = 5;
 
 /// The banner, when an emergency stop is in force.
 pub fn emergency_banner(app: &App) -> Option<Paragraph<'static>> {
@@ -28,13 +28,14 @@ pub fn emergency_banner(app: &App) -> Option<Paragraph<'static>> {
         .add_modifier(Modifier::BOLD);
     let lines = vec![
         Line::from(format!(
-            "EMERGENCY STOP at {:.2} s on the loop's clock ({ago:.1} s ago): both arm axes \
-             (prismatic and revolute) commanded to zero velocity and held; {board}.",
+            "EMERGENCY STOP at {:.2} s on the loop's clock ({ago:.1} s ago): every arm axis \
+             — the prismatic and revolute axes of both pushers (−x and +x) — commanded to \
+             zero velocity and held; {board}.",
             stop.t
         )),
         Line::from(
-            "The arm does not move until the stop is reset; scanning and estimation go on. \
-             Press R to reset the emergency stop.",
+            "The arms stay held until the stop is reset; scanning and estimation go on. \
+             Press R to reset the emergency stop (the run resumes).",
         ),
     ];
     Some(

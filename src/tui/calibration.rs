@@ -1,10 +1,15 @@
 //! The calibration view's state: the raw-level histogram, the threshold asked for and the
 //! one the frames show in force, Otsu's suggestion, and the creep hold test — the patch
 //! area and the loaded taxels' mean level plotted live, the log-time law of appendix 2.2
-//! fitted with [`fit_creep_law`] when the hold ends, compensation with that law switched
-//! on and off in the loop, and the result written as the calibration TOML.
+//! fitted with [`fit_creep_law`] when the hold ends — on a thread of its own, so that the
+//! dashboard keeps drawing and taking in telemetry while it runs (a long hold's fit takes
+//! seconds) — compensation with that law switched on and off in the loop, and the result
+//! written as the calibration TOML.
 
 use std::collections::VecDeque;
+use std::time::Instant;
+
+use crossbeam_channel::{Receiver, TryRecvError, bounded};
 
 use crate::tactile::calibration::file::{CreepCalibration, CreepFitSource, ThresholdCalibration};
 use crate::tactile::calibration::onset::DEFAULT_TOUCHED_LEVEL;
@@ -37,6 +42,18 @@ pub struct Hold {
     pub recorder: HoldRecorder,
 }
 
+/// A creep fit running in the background.
+#[derive(Debug, Clone)]
+pub struct Fitting {
+    /// When it began (wall clock), for the elapsed time shown.
+    pub began: Instant,
+    /// What it fits: loaded taxels and their samples.
+    pub taxels: usize,
+    pub samples: usize,
+    /// The fit's answer, once.
+    answer: Receiver<Result<CreepFit, String>>,
+}
+
 /// The calibration view's state.
 #[derive(Debug, Clone, Default)]
 pub struct CalibrationState {
@@ -54,6 +71,8 @@ pub struct CalibrationState {
     /// The last hold test: when it ran (start, end), and its fit or why there is none.
     pub last_hold: Option<(f64, f64)>,
     pub fit: Option<Result<CreepFit, String>>,
+    /// The fit of the last hold test while it runs.
+    pub fitting: Option<Fitting>,
     pub compensating: bool,
     /// The last save's outcome.
     pub saved: Option<Result<String, String>>,
@@ -116,18 +135,60 @@ impl CalibrationState {
             recorder: HoldRecorder::new(taxels, DEFAULT_TOUCHED_LEVEL),
         });
         self.fit = None;
+        // A fit still running belongs to the earlier test: its answer is not wanted.
+        self.fitting = None;
     }
 
-    /// End the hold test at `now` and fit the creep law to it.
+    /// End the hold test at `now` and start fitting the creep law to it in the
+    /// background ([`CalibrationState::poll_fit`] takes the answer).
     pub fn end_hold(&mut self, now: f64) {
         let Some(hold) = self.hold.take() else {
             return;
         };
         self.last_hold = Some((hold.started_at, now));
-        self.fit = Some(
-            fit_creep_law(&hold.recorder.holds(), CreepFitOptions::default())
-                .map_err(|e| e.to_string()),
-        );
+        self.fit = None;
+        let holds = hold.recorder.holds();
+        let samples = holds.iter().map(|h| h.samples.len()).sum();
+        let taxels = holds.len();
+        let fit =
+            move || fit_creep_law(&holds, CreepFitOptions::default()).map_err(|e| e.to_string());
+        let (tell, answer) = bounded(1);
+        let spawned = std::thread::Builder::new()
+            .name("dashboard-creep-fit".into())
+            .spawn(move || {
+                // The dashboard may have gone (or started another test): nobody to tell.
+                let _ = tell.send(fit());
+            });
+        match spawned {
+            Ok(_) => {
+                self.fitting = Some(Fitting {
+                    began: Instant::now(),
+                    taxels,
+                    samples,
+                    answer,
+                })
+            }
+            Err(e) => {
+                self.fit = Some(Err(format!("cannot start the fit's thread: {e}")));
+            }
+        }
+    }
+
+    /// Take the background fit's answer if it has come. Whether anything changed (the
+    /// answer, or the elapsed time shown while it runs).
+    pub fn poll_fit(&mut self) -> bool {
+        let Some(fitting) = &self.fitting else {
+            return false;
+        };
+        match fitting.answer.try_recv() {
+            Ok(answer) => self.fit = Some(answer),
+            Err(TryRecvError::Empty) => return true,
+            Err(TryRecvError::Disconnected) => {
+                self.fit = Some(Err("the fit's thread ended without an answer".into()));
+            }
+        }
+        self.fitting = None;
+        true
     }
 
     /// The fitted law, if the last hold test gave one.

@@ -57,6 +57,17 @@ pub fn calibration_lines(app: &App) -> Vec<Line<'static>> {
 }
 
 fn fit_lines(c: &CalibrationState) -> Vec<Line<'static>> {
+    if let Some(f) = &c.fitting {
+        // A spinner and the time so far: the fit gives no fraction done.
+        const SPIN: [char; 4] = ['|', '/', '-', '\\'];
+        let so_far = f.began.elapsed().as_secs_f64();
+        let spin = SPIN[(so_far * 8.0) as usize % SPIN.len()];
+        return vec![Line::from(format!(
+            "{spin} fitting the creep law in the background: {} taxels, {} samples, \
+             {so_far:.1} s so far",
+            f.taxels, f.samples
+        ))];
+    }
     match &c.fit {
         Some(Ok(fit)) => vec![
             Line::from(format!(

@@ -17,7 +17,8 @@ use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, never, select, tick, unbounded};
 use crossterm::event::{self, Event, KeyEventKind};
-use ratatui::DefaultTerminal;
+use ratatui::backend::Backend;
+use ratatui::{DefaultTerminal, Terminal};
 
 use super::app::{App, Effect};
 use super::notice::Tone;
@@ -49,6 +50,13 @@ pub enum DashboardError {
     Signalled(i32),
 }
 
+/// A backend that cannot fail (ratatui's `TestBackend`).
+impl From<std::convert::Infallible> for DashboardError {
+    fn from(never: std::convert::Infallible) -> Self {
+        match never {}
+    }
+}
+
 /// The loop being watched.
 struct Watched<'a> {
     handle: &'a LiveHandle,
@@ -71,6 +79,34 @@ pub fn run_live(
     handle.send(LoopCommand::Quit);
     let ended = handle.wait().map(|_| ()).map_err(DashboardError::Loop);
     result.and(ended)
+}
+
+/// The dashboard's event loop on `handle`'s loop, drawn on any ratatui backend with the
+/// keys read from `input` instead of a terminal, until a key quits (the loop is not told
+/// to quit: the caller owns it). What a headless harness drives at real time — the
+/// continuous demonstration's rate (`examples/demo_rate.rs`) — with the very loop
+/// `reorient dashboard` runs. Returns the dashboard as it ended.
+pub fn drive<B>(
+    terminal: &mut Terminal<B>,
+    mut app: App,
+    handle: &LiveHandle,
+    telemetry: &TelemetrySubscriber<Telemetry>,
+    input: &Receiver<Result<Event, String>>,
+) -> Result<App, DashboardError>
+where
+    B: Backend,
+    DashboardError: From<B::Error>,
+{
+    let watched = Watched { handle, telemetry };
+    select_loop(
+        terminal,
+        &mut app,
+        Some(&watched),
+        &mut None,
+        input,
+        &never(),
+    )?;
+    Ok(app)
 }
 
 /// Run the dashboard's replay view over `records` (sorted by time) until the user quits.
@@ -134,14 +170,18 @@ fn run(
     result
 }
 
-fn select_loop(
-    terminal: &mut DefaultTerminal,
+fn select_loop<B>(
+    terminal: &mut Terminal<B>,
     app: &mut App,
     watched: Option<&Watched>,
     recorder: &mut Option<RecordToggle>,
     input: &Receiver<Result<Event, String>>,
     signals: &Receiver<i32>,
-) -> Result<(), DashboardError> {
+) -> Result<(), DashboardError>
+where
+    B: Backend,
+    DashboardError: From<B::Error>,
+{
     let mut telemetry = watched.map_or_else(never, |w| w.telemetry.receiver.clone());
     let ticks = tick(FRAME_PERIOD);
     let mut dirty = true;
@@ -185,7 +225,17 @@ fn select_loop(
             }
             recv(ticks) -> _ => {
                 let now = Instant::now();
-                dirty |= app.tick((now - started).as_secs_f64());
+                let clock_s = (now - started).as_secs_f64();
+                dirty |= app.tick(clock_s);
+                dirty |= app.calibration.poll_fit();
+                if watched.is_some() {
+                    // The demonstration's countdown and its next target.
+                    let (changed, effects) = app.demo_tick(clock_s);
+                    dirty |= changed || !effects.is_empty();
+                    if carry_out(app, effects, watched, recorder) {
+                        return Ok(());
+                    }
+                }
                 dirty |= on_tick(app, watched, now - last_tick);
                 last_tick = now;
                 if dirty {

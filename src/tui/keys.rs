@@ -20,6 +20,8 @@ pub enum Action {
     /// Move the target being set (mm, mm, degrees).
     MoveTarget(f64, f64, f64),
     SendTarget,
+    /// Take the next seeded demonstration target now.
+    NextDemoTarget,
     NextStrategy,
     EditGains,
     WiderWindow,
@@ -152,6 +154,12 @@ pub const BINDINGS: &[Binding] = &[
         "send the moved target",
         Views::LIVE,
         &[(KeyCode::Enter, A::SendTarget)],
+    ),
+    one(
+        "n",
+        "next demo target now",
+        Views::LIVE,
+        &[(Char('n'), A::NextDemoTarget)],
     ),
     one(
         "s",

@@ -14,6 +14,8 @@
 //!   compensation, the calibration file); [`replay`]: the replay cursor;
 //! - widgets, one file each: [`heatmap`], [`states`], [`charts`], [`topdown`], [`status`],
 //!   [`help`] (overlay and footer), [`calibration_view`], [`banner`] (the emergency stop);
+//! - [`demo`]: the continuous demonstration (a countdown after each stop, then the next
+//!   seeded target; `n` takes it now);
 //! - [`words`]: stops and commands in words; [`notice`]: the message area (timestamped
 //!   notices that expire, commands waiting for the loop's confirmation);
 //! - [`view`]: the layout of each view and the too-small message;
@@ -29,6 +31,7 @@ pub mod banner;
 pub mod calibration;
 pub mod calibration_view;
 pub mod charts;
+pub mod demo;
 pub mod event_loop;
 pub mod heatmap;
 pub mod help;

@@ -290,9 +290,10 @@ fn confirmation(command: &LoopCommand, record: &Telemetry) -> Option<(Tone, Stri
         {
             done("emergency stop in force: the arm is held (R resets)".into())
         }
-        (LoopCommand::ResetEmergencyStop, Telemetry::Cycle(_)) => {
-            done("emergency stop cleared: the arm may move again".into())
-        }
+        (
+            LoopCommand::ResetEmergencyStop,
+            Telemetry::Cycle(_) | Telemetry::Plan(_) | Telemetry::Transit(_),
+        ) => done("emergency stop cleared: the arm moves again toward the target".into()),
         _ => None,
     }
 }

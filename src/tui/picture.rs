@@ -49,6 +49,9 @@ pub struct LoopPicture {
     /// Records applied, and frames among them.
     pub records: u64,
     pub frames: u64,
+    /// Stop records so far (two stops may carry the same time: a new target refused at
+    /// once).
+    pub stops: u64,
     /// The latest record's time (s).
     pub now: f64,
     /// When the current run began: the first plan, or the first plan after a stop (s).
@@ -78,24 +81,33 @@ impl LoopPicture {
                 if new_run {
                     self.run_started = Some(r.t);
                 }
+                self.clear_stop_before(r.t);
                 self.plan = Some(r);
             }
             Telemetry::Truth(r) => self.apply_truth(r),
             Telemetry::Status(r) => self.status = Some(r),
             Telemetry::Stopped(r) => {
+                self.stops += 1;
                 self.last_stop_t = Some(r.t);
                 self.stopped = Some(r);
             }
             Telemetry::Transit(r) => {
+                self.clear_stop_before(r.t);
                 self.transit = (r.phase != TransitPhase::Arrived).then_some(r);
             }
         }
     }
 
-    fn apply_cycle(&mut self, r: CycleRecord) {
-        if self.stopped.as_ref().is_some_and(|s| r.t > s.t) {
+    /// A record of the loop moving again (a cycle, a plan, a transit) after the stop
+    /// shown: the stop is over (a new target, a reset emergency stop).
+    fn clear_stop_before(&mut self, t: f64) {
+        if self.stopped.as_ref().is_some_and(|s| t > s.t) {
             self.stopped = None;
         }
+    }
+
+    fn apply_cycle(&mut self, r: CycleRecord) {
+        self.clear_stop_before(r.t);
         self.history.push_back(HistoryPoint {
             t: r.t,
             phi: r.phi,

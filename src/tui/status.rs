@@ -53,7 +53,8 @@ pub fn status_lines(app: &App) -> Vec<Line<'static>> {
     } else {
         Color::Green
     };
-    let said = shown.stop_sentence().unwrap_or_default();
+    let said = app.stop_words().unwrap_or_default();
+    ours.extend(app.demo_words());
     ours.extend(parts);
     vec![
         Line::from(vec![

@@ -4,17 +4,36 @@
 
 use crate::telemetry::{LoopCommand, StopReason};
 
+/// The next step after most stops: a target of one's own, or the next seeded one.
+pub const RETRY: &str = "t: new target, n: next demo target";
+
 /// The stop as a sentence with the next step, e.g. "target reached in 3.2 s — 0.82 mm,
-/// 0.85° off; t: new target, ←↑↓→: move it". `took_s`: how long the run took, if known.
+/// 0.85° off; t: new target, n: next demo target". `took_s`: how long the run took, if
+/// known.
 pub fn stop_sentence(reason: &StopReason, took_s: Option<f64>) -> String {
+    stop_sentence_then(reason, took_s, next_step(reason))
+}
+
+/// The stop as a sentence: what happened, then `next` (what to do next, or what the
+/// dashboard does next — the demonstration's countdown) when it is not empty.
+pub fn stop_sentence_then(reason: &StopReason, took_s: Option<f64>, next: &str) -> String {
+    let what = what_happened(reason, took_s);
+    if next.is_empty() {
+        what
+    } else {
+        format!("{what}; {next}")
+    }
+}
+
+/// What happened, without the next step.
+pub fn what_happened(reason: &StopReason, took_s: Option<f64>) -> String {
     let took = took_s.map_or(String::new(), |s| format!(" in {s:.1} s"));
-    let retry = "t: new target, ←↑↓→: move it";
     match reason {
         StopReason::TargetReached {
             position_error_mm,
             angle_error_deg,
         } => format!(
-            "target reached{took} — {position_error_mm:.2} mm, {:.2}° off; {retry}",
+            "target reached{took} — {position_error_mm:.2} mm, {:.2}° off",
             angle_error_deg.abs()
         ),
         StopReason::TargetMissed {
@@ -22,41 +41,59 @@ pub fn stop_sentence(reason: &StopReason, took_s: Option<f64>) -> String {
             angle_error_deg,
         } => format!(
             "stopped{took} where the estimate put the peg at the target, but it is truly \
-             {position_error_mm:.2} mm, {:.2}° off (the estimate's error); {retry}",
+             {position_error_mm:.2} mm, {:.2}° off (the estimate's error)",
             angle_error_deg.abs()
         ),
         StopReason::LostContact { frames } => format!(
-            "stopped{took}: the sensor saw no contact for {frames} frames in a row — is the \
-             peg still in the grasp? {retry}"
+            "stopped{took}: the sensor saw no contact for {frames} frames in a row (is the \
+             peg still in the grasp?)"
         ),
         StopReason::LowConfidence { confidence, frames } => format!(
             "stopped{took}: the pose was doubtful (confidence {confidence:.2}, below the \
-             floor) for {frames} frames; c: check the threshold, then {retry}"
+             floor) for {frames} frames"
         ),
-        StopReason::SensorSilent { for_s } => format!(
-            "stopped{took}: no frame from the sensor for {for_s:.2} s; check its link, \
-             then {retry}"
-        ),
+        StopReason::SensorSilent { for_s } => {
+            format!("stopped{took}: no frame from the sensor for {for_s:.2} s")
+        }
         StopReason::SensorError { message } => {
             format!("stopped{took}: the sensor failed: {message}")
         }
         StopReason::BoardError { message } => {
             format!("stopped{took}: the motion-control board failed: {message}")
         }
-        StopReason::WorkspaceLimit { message } => format!(
-            "stopped{took} at a workspace limit: {message}; t: a target nearer the pad's \
-             centre"
-        ),
-        StopReason::NoPlan { message } => {
-            format!("no plan reaches the target: {message}; t: another target, s: another strategy")
+        StopReason::WorkspaceLimit { message } => {
+            format!("stopped{took} at a workspace limit: {message}")
         }
+        StopReason::NoPlan { message } => format!("no plan reaches the target: {message}"),
         StopReason::Timeout { after_s } => {
-            format!("stopped: the run's time limit, after {after_s:.1} s; {retry}")
+            format!("stopped: the run's time limit, after {after_s:.1} s")
         }
-        StopReason::EmergencyStop => {
-            "EMERGENCY STOP: the arm is held; R resets the emergency stop".into()
-        }
+        StopReason::EmergencyStop => "EMERGENCY STOP: the arm is held".into(),
         StopReason::OperatorQuit => "the operator ended the run".into(),
+    }
+}
+
+/// What the operator can do next after the stop (empty when nothing is left to do).
+pub fn next_step(reason: &StopReason) -> &'static str {
+    match reason {
+        StopReason::TargetReached { .. }
+        | StopReason::TargetMissed { .. }
+        | StopReason::LostContact { .. }
+        | StopReason::Timeout { .. } => RETRY,
+        StopReason::LowConfidence { .. } => {
+            "c: check the threshold, then t: new target, n: next demo target"
+        }
+        StopReason::SensorSilent { .. } => {
+            "check its link, then t: new target, n: next demo target"
+        }
+        StopReason::WorkspaceLimit { .. } => {
+            "t: a target nearer the pad's centre, n: next demo target"
+        }
+        StopReason::NoPlan { .. } => "t: another target, s: another strategy, n: next demo target",
+        StopReason::EmergencyStop => "R resets the emergency stop",
+        StopReason::SensorError { .. }
+        | StopReason::BoardError { .. }
+        | StopReason::OperatorQuit => "",
     }
 }
 
@@ -158,7 +195,7 @@ mod tests {
         };
         assert_eq!(
             stop_sentence(&reason, Some(3.24)),
-            "target reached in 3.2 s — 0.82 mm, 0.85° off; t: new target, ←↑↓→: move it"
+            "target reached in 3.2 s — 0.82 mm, 0.85° off; t: new target, n: next demo target"
         );
     }
 

@@ -1,7 +1,8 @@
 //! The dashboard as a live instrument (issue 17), on ratatui's TestBackend fed the
 //! telemetry of a seeded lockstep simulation: stops said in words with the next step,
 //! every command acknowledged when the loop's records show it in force or refused with
-//! the reason, stale notices cleared, the emergency stop's banner and reset key.
+//! the reason, stale notices cleared, the emergency stop's banner and reset key, the
+//! continuous demonstration's countdown and next target.
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
@@ -11,11 +12,12 @@ use ratatui::style::Color;
 use reorient::geometry::Pose;
 
 use reorient::plan::Strategy;
+use reorient::plan::targets::{TargetSpec, seeded_target_in};
 use reorient::runtime::lockstep::PegSim;
 use reorient::runtime::scenario::{Scenario, Sensing};
 use reorient::scan::sim::SimConfig;
-use reorient::telemetry::records::StoppedRecord;
 use reorient::telemetry::{LoopCommand, Telemetry};
+use reorient::tui::demo::{COUNTDOWN_S, Demo};
 use reorient::tui::notice::{INFO_LIFETIME_S, Tone};
 use reorient::tui::{App, Effect, draw};
 use reorient_sensor::protocol::FrameMode;
@@ -247,14 +249,12 @@ fn the_emergency_stop_shows_a_red_banner_and_r_asks_for_the_reset() {
     let effects = app.handle_key(key(KeyCode::Char('e')));
     assert_eq!(effects, vec![Effect::Send(LoopCommand::EmergencyStop)]);
     sim.command(LoopCommand::EmergencyStop).unwrap();
-    // The stop's record as the loop publishes it. (PegSim's `cycle` returns early once
-    // stopped by a command, so today no record comes; publishing it is the loop's side.)
-    app.apply(Telemetry::Stopped(StoppedRecord {
-        t: app.picture.now,
-        reason: sim.stopped().expect("stopped"),
-    }));
+    // The loop publishes the stop on its next period, and keeps monitoring.
     let sub = sim.telemetry.subscribe(1 << 16);
     sim.cycle();
+    for _ in 0..10 {
+        sim.monitor();
+    }
     feed(&mut app, sub.receiver.try_iter().collect());
     let stop_t = app.picture.emergency_stop().expect("the stop").t;
     assert_eq!(app.notices.current.as_ref().unwrap().tone, Tone::Done);
@@ -269,7 +269,7 @@ fn the_emergency_stop_shows_a_red_banner_and_r_asks_for_the_reset() {
         "{shown}"
     );
     assert!(
-        shown.contains("Press R to reset the emergency stop."),
+        shown.contains("Press R to reset the emergency stop (the run resumes)."),
         "{shown}"
     );
     // The banner is red; the status badge says so.
@@ -288,17 +288,29 @@ fn the_emergency_stop_shows_a_red_banner_and_r_asks_for_the_reset() {
         "{shown}"
     );
     insta::assert_snapshot!("emergency_stop", shown);
-    // R asks for the reset; PegSim cannot clear a stop yet, and its refusal is shown.
+    // R asks for the reset; the loop clears the stop and pushes again: the banner goes
+    // and the reset is acknowledged from the loop's records.
     let effects = app.handle_key(key(KeyCode::Char('R')));
     assert_eq!(effects, vec![Effect::Send(LoopCommand::ResetEmergencyStop)]);
-    let why = sim.command(LoopCommand::ResetEmergencyStop).unwrap_err();
-    app.notices.refused(&format!(
-        "{:?} refused: {why}",
-        LoopCommand::ResetEmergencyStop
-    ));
+    sim.command(LoopCommand::ResetEmergencyStop).unwrap();
+    let cycles_before = app.picture.history.len();
+    feed(&mut app, run(&mut sim, 20));
+    assert!(app.picture.emergency_stop().is_none());
+    assert!(
+        app.picture.history.len() > cycles_before,
+        "no push after the reset: {:?} {:?}",
+        sim.stopped(),
+        app.picture.plan
+    );
     let notice = app.notices.current.clone().unwrap();
-    assert_eq!(notice.tone, Tone::Refused);
-    assert_eq!(notice.text, format!("emergency stop reset refused: {why}"));
+    assert_eq!(notice.tone, Tone::Done, "{notice:?}");
+    assert_eq!(
+        notice.text,
+        "emergency stop cleared: the arm moves again toward the target"
+    );
+    let shown = screen(&app);
+    assert!(!shown.contains("EMERGENCY STOP at"), "{shown}");
+    assert!(shown.contains(" running "), "{shown}");
 }
 
 #[test]
@@ -354,4 +366,55 @@ fn the_live_poses_edge_lines_are_drawn_in_cyan() {
             .count();
         assert!(cyan >= 44, "{cyan} of {side:?}");
     }
+}
+
+#[test]
+fn the_demonstration_counts_down_on_screen_then_sends_the_next_seeded_target() {
+    let mut sim = sim();
+    let start = sim.pose();
+    let mut app = App::live(false, "calibration.toml");
+    app.demo = Demo::new(4, start, true);
+    feed(&mut app, run(&mut sim, 3000));
+    assert!(app.picture.stopped.is_some(), "the 4 mm push ends");
+    // The tick that sees the stop starts the countdown; 1.2 s later it shows 1.8 s left.
+    app.tick(10.0);
+    assert!(app.demo_tick(10.0).1.is_empty());
+    app.tick(11.2);
+    assert!(app.demo_tick(11.2).1.is_empty());
+    let shown = screen(&app);
+    let left = COUNTDOWN_S - 1.2;
+    assert!(
+        shown.contains(&format!(
+            "off; next demo target in {left:.1} s — n: now, t: your own target"
+        )),
+        "{shown}"
+    );
+    assert!(shown.contains("demo: 1 of 1 reached"), "{shown}");
+    insta::assert_snapshot!("demo_countdown", shown);
+    // When it runs out, seed 4's target (drawn about the start, unfiltered) is sent.
+    let (_, effects) = app.demo_tick(10.0 + COUNTDOWN_S);
+    let target = seeded_target_in(4, &start, &TargetSpec::default()).unwrap();
+    assert_eq!(effects, vec![Effect::Send(LoopCommand::SetTarget(target))]);
+    // The loop takes it as a new run (what runtime::live does with a target after a
+    // stop): the stop clears and the new target is acknowledged or refused in words.
+    sim.rearm();
+    sim.command(LoopCommand::SetTarget(target)).unwrap();
+    feed(&mut app, run(&mut sim, 5));
+    // Running, or a stop of its own (a second stop record).
+    assert!(
+        app.picture.stopped.is_none() || app.picture.stops == 2,
+        "{:?}",
+        app.picture.stopped
+    );
+    app.demo_tick(20.0);
+    assert_eq!(
+        app.demo.tally.ended(),
+        1 + u32::from(app.picture.stopped.is_some())
+    );
+    let notice = app.notices.current.clone().unwrap();
+    assert!(
+        notice.text.contains("in force") || notice.text.contains("no plan reaches it"),
+        "{notice:?}"
+    );
+    assert_eq!(app.demo.next_seed, 5);
 }

@@ -4,6 +4,7 @@
 //! and the shell's 128 + 15.
 
 use crate::common;
+use crate::common::tmux::Tmux;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -27,85 +28,16 @@ fn without_a_terminal_the_dashboard_says_what_to_use_and_exits_2() {
     }
 }
 
-struct Tmux {
-    socket: String,
-}
-
-impl Tmux {
-    fn cmd(&self, args: &[&str]) -> Command {
-        let mut c = Command::new("tmux");
-        c.args(["-L", &self.socket, "-f", "/dev/null"]).args(args);
-        c
-    }
-
-    fn screen(&self) -> String {
-        let out = self
-            .cmd(&["capture-pane", "-p", "-t", "dash"])
-            .output()
-            .unwrap();
-        String::from_utf8_lossy(&out.stdout).into_owned()
-    }
-
-    fn wait_for(&self, label: &str, what: impl Fn(&str) -> bool) -> String {
-        let t0 = Instant::now();
-        loop {
-            let screen = self.screen();
-            if what(&screen) {
-                return screen;
-            }
-            assert!(
-                t0.elapsed() < Duration::from_secs(60),
-                "no {label} within a minute:\n{screen}"
-            );
-            std::thread::sleep(Duration::from_millis(100));
-        }
-    }
-
-    fn display(&self, format: &str) -> String {
-        let out = self
-            .cmd(&["display-message", "-p", "-t", "dash", format])
-            .output()
-            .unwrap();
-        String::from_utf8_lossy(&out.stdout).trim().to_owned()
-    }
-}
-
-impl Drop for Tmux {
-    fn drop(&mut self) {
-        let _ = self.cmd(&["kill-server"]).status();
-    }
-}
-
 #[test]
 fn sigterm_restores_the_terminal() {
     let dir = tempfile::tempdir().unwrap();
     let bin = common::reorient_binary();
-    let tmux = Tmux {
-        socket: format!("reorient-term-{}", std::process::id()),
-    };
     // The dashboard in the foreground (a background job would get no terminal input),
     // its pid written first by the shell that `exec`s it.
     let command = format!(
         "sh -c 'echo $$ > pid; exec {bin} dashboard --seed 3'; echo EXIT=$?; stty -a; sleep 600"
     );
-    let ok = tmux
-        .cmd(&[
-            "new-session",
-            "-d",
-            "-s",
-            "dash",
-            "-x",
-            "160",
-            "-y",
-            "48",
-            "-c",
-        ])
-        .arg(dir.path())
-        .arg(&command)
-        .status()
-        .expect("tmux is needed for this test")
-        .success();
-    assert!(ok);
+    let tmux = Tmux::start("term", dir.path(), &command);
     // Seed 3's target search takes seconds: its progress is on the screen meanwhile.
     tmux.wait_for("the search's progress or the live view", |s| {
         s.contains("searching for a reachable target with seed 3") || s.contains(" states ")
@@ -123,14 +55,5 @@ fn sigterm_restores_the_terminal() {
     );
     let after = tmux.wait_for("exit", |s| s.contains("EXIT="));
     assert!(after.contains("EXIT=143"), "{after}");
-    assert_eq!(
-        tmux.display("#{alternate_on}"),
-        "0",
-        "the alternate screen was left"
-    );
-    assert!(
-        after.contains(" icanon") && after.contains(" echo "),
-        "{after}"
-    );
-    assert!(!after.contains("-icanon"), "{after}");
+    tmux.assert_restored(&after);
 }

@@ -145,6 +145,15 @@ fn a_hold_test_fits_the_creep_and_compensation_shrinks_the_patch_back() {
     let crept_area = area(&app);
     assert!(crept_area > start_area, "{start_area} → {crept_area}");
     assert!(app.handle_key(key(KeyCode::Char('h'))).is_empty());
+    // The fit runs on a thread of its own: the view says so meanwhile, and the answer
+    // comes to the tick's poll.
+    assert!(app.calibration.fitting.is_some());
+    let t0 = std::time::Instant::now();
+    while app.calibration.fitting.is_some() {
+        assert!(app.calibration.poll_fit(), "the running fit shows its time");
+        assert!(t0.elapsed().as_secs() < 120, "no fit within 2 minutes");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
     let fit = app.calibration.fitted().expect("a fit").clone();
     // The simulated array creeps by c = 3.8 over τ = 10 s from each taxel's load; the hold
     // started 50 ms after the load, so the fit sees nearly the same law.

@@ -17,6 +17,7 @@ mod cli_simulate;
 mod cli_snapshots;
 mod closed_stdout;
 mod common;
+mod dashboard_demo;
 mod dashboard_live;
 mod dashboard_pty;
 mod dashboard_terminal;

@@ -1,5 +1,6 @@
 //! The simulation on its own thread: the same result as in lockstep, paced runs obey the
-//! operator, a stopped loop takes a new target, and bad commands are refused with reasons.
+//! operator, a stopped loop takes a new target, bad commands are refused with reasons, and
+//! an emergency stop holds the arm until its reset, after which the run resumes.
 
 use std::time::{Duration, Instant};
 
@@ -168,4 +169,108 @@ fn creep_compensation_needs_raw_levels_and_a_valid_law() {
     let refused = compensate(tactile(FrameMode::Raw), bad).unwrap_err();
     assert!(refused.contains("time_constant_s"), "{refused}");
     assert_eq!(compensate(tactile(FrameMode::Raw), law), Ok(()));
+}
+
+/// The true pose's position in the stream's latest truth record, waiting for one.
+fn truth_now(rx: &crossbeam_channel::Receiver<Telemetry>) -> [f64; 3] {
+    let t0 = Instant::now();
+    loop {
+        if let Some((_, pose)) = latest_truth(rx) {
+            return pose;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(10), "no truth record");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+#[test]
+fn an_emergency_stop_holds_the_arm_until_its_reset_then_the_run_resumes() {
+    let mut sim = PegSim::new(axial(4.0)).unwrap();
+    let start = sim.pose();
+    let telemetry = sim.telemetry.subscribe(1 << 16);
+    let handle = spawn(sim, Pace::RealTime { speed: 2.0 }, AfterStop::AwaitCommands).unwrap();
+    // A quarter of the way: the stop catches the push.
+    std::thread::sleep(Duration::from_millis(150));
+    assert!(handle.send(LoopCommand::EmergencyStop));
+    assert_eq!(
+        wait_for_stop(&telemetry.receiver),
+        StopReason::EmergencyStop
+    );
+    std::thread::sleep(Duration::from_millis(100));
+    let held = truth_now(&telemetry.receiver);
+    assert!(
+        held[0] < start.position.x + 3.0,
+        "the stop came late: {held:?}"
+    );
+    // A new target is taken but not pursued while the stop is in force.
+    let farther = Pose::new(start.position.x + 5.0, start.position.y, 0.0);
+    assert!(handle.send(LoopCommand::SetTarget(farther)));
+    std::thread::sleep(Duration::from_millis(300));
+    let still = truth_now(&telemetry.receiver);
+    assert!(
+        (still[0] - held[0]).abs() < 1e-3 && (still[1] - held[1]).abs() < 1e-3,
+        "the peg moved under the emergency stop: {held:?} → {still:?}"
+    );
+    // Scanning and the truth go on: records keep coming while stopped.
+    assert!(
+        telemetry
+            .receiver
+            .recv_timeout(Duration::from_secs(1))
+            .is_ok()
+    );
+    // The reset lets the loop push again, to the target in force.
+    assert!(handle.send(LoopCommand::ResetEmergencyStop));
+    let after = wait_for_stop(&telemetry.receiver);
+    assert!(
+        matches!(after, StopReason::TargetReached { .. }),
+        "{after:?}"
+    );
+    handle.send(LoopCommand::Quit);
+    assert!(handle.refusals().is_empty(), "{:?}", handle.refusals());
+    let summary = handle.wait().unwrap();
+    // The run after the reset went to the farther target, within the supervisor's 1 mm.
+    assert!(
+        (summary.target.x_mm - farther.position.x).abs() < 1e-9,
+        "{summary:?}"
+    );
+    assert!(summary.final_error.x_mm.abs() < 1.0, "{summary:?}");
+}
+
+#[test]
+fn an_emergency_stop_replaces_a_reached_target_and_a_reset_needs_one() {
+    let mut sim = PegSim::new(axial(3.0)).unwrap();
+    let telemetry = sim.telemetry.subscribe(1 << 16);
+    assert!(
+        sim.command(LoopCommand::ResetEmergencyStop)
+            .unwrap_err()
+            .contains("no emergency stop")
+    );
+    let reached = sim.run();
+    assert!(reached.reached, "{reached:?}");
+    sim.command(LoopCommand::EmergencyStop).unwrap();
+    assert_eq!(sim.stopped(), Some(StopReason::EmergencyStop));
+    // The next monitoring period publishes it (once), as the recording's
+    // /supervisor/stopped channel then holds it.
+    sim.monitor();
+    sim.monitor();
+    let stops: Vec<StopReason> = telemetry
+        .receiver
+        .try_iter()
+        .filter_map(|r| match r {
+            Telemetry::Stopped(s) => Some(s.reason),
+            _ => None,
+        })
+        .collect();
+    assert!(
+        matches!(stops[0], StopReason::TargetReached { .. }),
+        "{stops:?}"
+    );
+    assert_eq!(stops[1..], [StopReason::EmergencyStop]);
+    // A new target does not start a run under the stop; the reset does, at the target.
+    sim.rearm();
+    assert_eq!(sim.stopped(), Some(StopReason::EmergencyStop));
+    sim.command(LoopCommand::ResetEmergencyStop).unwrap();
+    assert_eq!(sim.stopped(), None);
+    let again = sim.run();
+    assert!(again.reached, "{again:?}");
 }

@@ -1,8 +1,11 @@
 //! Helpers shared by the integration tests: run the built binary and read its output (the
 //! arguments as one whitespace-separated line, or as a slice when one holds a space), and
-//! the brute-force mechanics reference.
+//! the brute-force mechanics reference; [`tmux`]: the built binary in a real
+//! pseudo-terminal.
 
 #![allow(dead_code)]
+
+pub mod tmux;
 
 use std::process::{Command, Output};
 
