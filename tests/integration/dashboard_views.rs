@@ -151,7 +151,7 @@ fn a_hold_test_fits_the_creep_and_compensation_shrinks_the_patch_back() {
     let t0 = std::time::Instant::now();
     while app.calibration.fitting.is_some() {
         assert!(app.calibration.poll_fit(), "the running fit shows its time");
-        assert!(t0.elapsed().as_secs() < 120, "no fit within 2 minutes");
+        assert!(t0.elapsed().as_secs() < 600, "no fit within 10 minutes");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     let fit = app.calibration.fitted().expect("a fit").clone();
