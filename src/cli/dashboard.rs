@@ -10,7 +10,6 @@ use reorient::runtime::lockstep::PegSim;
 use reorient::runtime::scenario::Scenario;
 use reorient::tactile::calibration::Calibration;
 use reorient::tui::demo::{Demo, dashboard_scenario};
-use reorient::tui::progress::with_progress;
 use reorient::tui::{App, DashboardError, keys, run_live};
 
 use super::live_args::{LiveArgs, live_commands};
@@ -108,16 +107,9 @@ pub fn run(args: DashboardArgs) -> Result<()> {
         Some(text) => Some(pose(text, "--target")?),
         None => None,
     };
-    // The search takes seconds for some seeds: say so on the screen meanwhile.
+    // The seeded target is drawn with no search (plan::targets), so it is at once.
     let seed = args.seed;
-    let found = with_progress(
-        &format!("searching for a reachable target with seed {seed}"),
-        move || dashboard_scenario(seed),
-    );
-    let mut config = match ended_by_signal(found)? {
-        Some(config) => config.context("no target for the dashboard")?,
-        None => return Ok(()),
-    };
+    let mut config = dashboard_scenario(seed).context("no target for the dashboard")?;
     if let Some(strategy) = args.strategy {
         config.reorient.strategy = strategy.into();
     }

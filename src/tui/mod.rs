@@ -38,7 +38,6 @@ pub mod help;
 pub mod keys;
 pub mod notice;
 pub mod picture;
-pub mod progress;
 pub mod replay;
 pub mod signals;
 pub mod states;

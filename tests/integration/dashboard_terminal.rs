@@ -23,7 +23,7 @@ fn without_a_terminal_the_dashboard_says_what_to_use_and_exits_2() {
             stderr.contains("the dashboard needs a terminal; use `reorient run --headless`"),
             "{args:?}: {stderr}"
         );
-        // Refused before the seeded target search (which takes seconds for seed 3).
+        // Refused before any work: at once.
         assert!(t0.elapsed() < Duration::from_secs(2), "{:?}", t0.elapsed());
     }
 }
@@ -38,10 +38,7 @@ fn sigterm_restores_the_terminal() {
         "sh -c 'echo $$ > pid; exec {bin} dashboard --seed 3'; echo EXIT=$?; stty -a; sleep 600"
     );
     let tmux = Tmux::start("term", dir.path(), &command);
-    // Seed 3's target search takes seconds: its progress is on the screen meanwhile.
-    tmux.wait_for("the search's progress or the live view", |s| {
-        s.contains("searching for a reachable target with seed 3") || s.contains(" states ")
-    });
+    // The seeded target is drawn with no search: the live view comes at once.
     tmux.wait_for("the live view", |s| s.contains(" states "));
     assert_eq!(tmux.display("#{alternate_on}"), "1");
     let pid = std::fs::read_to_string(dir.path().join("pid")).unwrap();
