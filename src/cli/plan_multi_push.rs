@@ -6,7 +6,8 @@ use std::fmt::Write as _;
 use anyhow::{Result, anyhow};
 use reorient::geometry::{Pose, wrap_angle};
 use reorient::plan::multi_push::{MultiPushConfig, MultiPushPlan, MultiPushRequest, plan};
-use reorient::plan::reach::{ReachRegion, reach};
+use reorient::plan::nearest::{NEAREST_ANGLE_SPAN, NEAREST_HALF_WIDTH_MM, nearest_reachable};
+use reorient::plan::reach::NearestTarget;
 use reorient::plan::{LOCUS_TOLERANCE, PlanError};
 use reorient::world::peg::InGraspPeg;
 use serde_json::json;
@@ -70,23 +71,9 @@ pub fn run(
             Ok(true)
         }
         Err(PlanError::NoSolution { why, .. }) => {
-            // The nearest reachable target: the robust map about the start, at the target's
-            // angle and within 5° of it.
-            let angles: Vec<f64> = (-5..=5)
-                .map(|k| target.angle + f64::from(k).to_radians())
-                .collect();
-            let region = ReachRegion::around(start.position, 10.0, 0.5);
-            let nearest =
-                reach(start, &angles, &region, &request)?.nearest(target, 0.5 * peg.length_mm);
-            let nearest_text = nearest.map_or("none within 10 mm and 5°".to_string(), |n| {
-                format!(
-                    "{:.3},{:.3},{:.3} ({} pushes)",
-                    n.pose.position.x,
-                    n.pose.position.y,
-                    wrap_angle(n.pose.angle).to_degrees(),
-                    n.pushes
-                )
-            });
+            // The nearest reachable target: the map about the start, at the target's angle
+            // and within 5° of it (plan::nearest).
+            let nearest = nearest_reachable(start, target, &request, 0.5 * peg.length_mm)?;
             if args.json {
                 emit_json(
                     &json!({
@@ -101,11 +88,35 @@ pub fn run(
                     true,
                 )?;
             }
-            eprintln!("unreachable: {why}\nnearest reachable target: {nearest_text}");
+            eprintln!(
+                "unreachable: {why}\nnearest reachable target: {}",
+                nearest_text(nearest)
+            );
             Ok(false)
         }
         Err(e) => Err(e.into()),
     }
+}
+
+/// The nearest reachable target in words: `X,Y,DEG (N pushes)`, as `--target` takes it.
+pub fn nearest_text(nearest: Option<NearestTarget>) -> String {
+    nearest.map_or_else(
+        || {
+            format!(
+                "none within {NEAREST_HALF_WIDTH_MM} mm and {:.0}°",
+                NEAREST_ANGLE_SPAN.to_degrees()
+            )
+        },
+        |n| {
+            format!(
+                "{:.3},{:.3},{:.3} ({} pushes)",
+                n.pose.position.x,
+                n.pose.position.y,
+                wrap_angle(n.pose.angle).to_degrees(),
+                n.pushes
+            )
+        },
+    )
 }
 
 fn multi_push_json(p: &MultiPushPlan) -> serde_json::Value {

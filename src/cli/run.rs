@@ -6,6 +6,9 @@ use std::path::PathBuf;
 use crate::cli::sensor_spec as spec;
 use anyhow::{Context, anyhow, bail};
 use clap::{Args, ValueEnum};
+use reorient::plan::multi_push::{MultiPushConfig, MultiPushRequest};
+use reorient::plan::nearest::nearest_reachable;
+use reorient::plan::reach::NearestTarget;
 use reorient::plan::sequencer::GainDesign;
 use reorient::record::metadata::Metadata;
 use reorient::runtime::live::{AfterStop, Pace, spawn};
@@ -355,6 +358,8 @@ fn run_peg(args: &RunArgs) -> anyhow::Result<bool> {
         return Ok(true);
     }
     let metadata = run_metadata(&config, calibration.as_ref())?;
+    // What the offer of a nearest reachable target needs once the run has the config.
+    let scenario = config.clone();
     let open_recorder = |subscriber| {
         args.record
             .as_deref()
@@ -448,8 +453,70 @@ fn run_peg(args: &RunArgs) -> anyhow::Result<bool> {
         target_seed,
         ..summary
     };
-    report(&summary, args.json)?;
+    let nearest = nearest_if_unreachable(&summary, &scenario)?;
+    report_with_nearest(&summary, nearest, args.json)?;
     Ok(summary.reached)
+}
+
+/// A run that stopped with "no plan" before its first push (the target valid but out of
+/// the planner's reach from the start): the nearest reachable target from the start, by
+/// the sequencer's own multi-push request (plan::nearest); `None` for any other stop.
+fn nearest_if_unreachable(
+    summary: &RunSummary,
+    config: &Scenario,
+) -> anyhow::Result<Option<Option<NearestTarget>>> {
+    let unplanned = matches!(summary.stop_reason, StopReason::NoPlan { .. }) && summary.pushes == 0;
+    if summary.reached
+        || !unplanned
+        || config.reorient.strategy != reorient::plan::Strategy::MultiPush
+    {
+        return Ok(None);
+    }
+    let r = &config.reorient;
+    let settings = MultiPushConfig {
+        push_speed_mm_s: r.v0,
+        ..r.multi_push
+    };
+    let request =
+        MultiPushRequest::for_peg(&config.peg, &config.start, r.band, r.grasp_margin, settings)?;
+    let lever = 0.5 * config.peg.length_mm;
+    Ok(Some(nearest_reachable(
+        &config.start,
+        &config.target,
+        &request,
+        lever,
+    )?))
+}
+
+/// [`report`], and for a target out of reach (`nearest`: `Some`) the reason and the
+/// nearest reachable target on stderr (as `reorient plan` says them) and, in JSON, the
+/// summary's `nearest_reachable` (x_mm, y_mm, angle_deg, pushes; null if none).
+fn report_with_nearest(
+    summary: &RunSummary,
+    nearest: Option<Option<NearestTarget>>,
+    json: bool,
+) -> anyhow::Result<()> {
+    let Some(nearest) = nearest else {
+        return report(summary, json);
+    };
+    eprintln!(
+        "unreachable: {}\nnearest reachable target: {}",
+        summary.stop_reason,
+        super::plan_multi_push::nearest_text(nearest)
+    );
+    if !json {
+        return report(summary, json);
+    }
+    let mut doc = serde_json::to_value(summary)?;
+    doc["nearest_reachable"] = nearest.map_or(serde_json::Value::Null, |n| {
+        serde_json::json!({
+            "x_mm": n.pose.position.x,
+            "y_mm": n.pose.position.y,
+            "angle_deg": reorient::geometry::wrap_angle(n.pose.angle).to_degrees(),
+            "pushes": n.pushes,
+        })
+    });
+    emit_json(&doc, true)
 }
 
 /// The summary of a run whose devices failed as it started: the peg where it started.

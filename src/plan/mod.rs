@@ -17,7 +17,8 @@
 //! - [`plan_via`]: multi-step plans through waypoints (§5.3);
 //! - [`multi_push`]: sequences of up to three pushes at either end of the in-grasp peg,
 //!   the cheapest by push length plus transit time, robust to the estimator's error;
-//!   [`reach`]: the targets it reaches from a start pose.
+//!   [`reach`]: the targets it reaches from a start pose; [`nearest`]: the nearest of them
+//!   to a target it does not reach.
 //!
 //! The object answers a push as the straight-line locus approximation says (the plant
 //! models' δ): [`PushGeometry`]. Each step is checked against a band of usable pushing
@@ -28,6 +29,7 @@
 
 pub mod bisect;
 pub mod multi_push;
+pub mod nearest;
 pub mod one_step;
 pub mod peg3;
 pub mod reach;

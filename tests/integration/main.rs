@@ -36,6 +36,7 @@ mod plant_control;
 mod recording;
 mod recording_fixtures;
 mod run_cli;
+mod run_unreachable;
 mod runtime_campaign;
 mod runtime_faults;
 mod runtime_live;
