@@ -1,6 +1,9 @@
 //! One full render of the dashboard's live view (160×48 cells, on ratatui's TestBackend)
 //! after 2 s of a seeded tactile simulation: heat maps, states, charts of 200 cycles,
-//! top-down view, status and footer.
+//! top-down view, status and footer; and the top-down view's reachable shading, one map
+//! at one target angle over the whole pad on its 0.5 mm grid (what the dashboard's worker
+//! thread computes each time the angle or the estimate changes), against the render tick
+//! (33 ms): report the ratio.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ratatui::Terminal;
@@ -12,8 +15,10 @@ use reorient::plan::Strategy;
 use reorient::runtime::lockstep::PegSim;
 use reorient::runtime::scenario::{Scenario, Sensing};
 use reorient::scan::sim::SimConfig;
+use reorient::tui::reach_shading::{MapKey, ReachSettings, shading_map};
 use reorient::tui::{App, draw};
 use reorient_sensor::protocol::FrameMode;
+use std::hint::black_box;
 
 fn live_app() -> App {
     let mut config = Scenario {
@@ -49,5 +54,20 @@ fn render(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, render);
+fn reach_shading(c: &mut Criterion) {
+    let config = Scenario::default();
+    let settings = ReachSettings::of(&config.reorient, &config.peg);
+    let key = MapKey {
+        start: config.start,
+        angle: 10f64.to_radians(),
+    };
+    let mut group = c.benchmark_group("dashboard");
+    group.sample_size(10);
+    group.bench_function("reach_shading_one_angle_pad_0p5mm", |b| {
+        b.iter(|| black_box(shading_map(&settings, &key)))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, render, reach_shading);
 criterion_main!(benches);

@@ -12,6 +12,7 @@ use reorient::runtime::scenario::{Scenario, Sensing};
 use reorient::scan::sim::SimConfig;
 use reorient::tactile::calibration::Calibration;
 use reorient::tui::progress::with_progress;
+use reorient::tui::reach_shading::{ReachSettings, ReachShading};
 use reorient::tui::{App, DashboardError, keys, run_live};
 
 use super::live_args::{LiveArgs, live_commands};
@@ -145,6 +146,7 @@ pub fn open(
 ) -> Result<()> {
     config.frame_mode = FrameMode::Raw;
     let metadata = run_metadata(&config, calibration)?;
+    let reach = ReachSettings::of(&config.reorient, &config.peg);
     let mut sim = PegSim::new(config).context("cannot start the simulation")?;
     let telemetry = sim.telemetry.subscribe(TELEMETRY_CAPACITY);
     let tap = sim.telemetry.subscribe(RECORDER_CAPACITY);
@@ -165,7 +167,8 @@ pub fn open(
             })
             .context("cannot start the live commands' thread")?;
     }
-    let app = App::live(true, calibration_path);
+    let mut app = App::live(true, calibration_path);
+    app.reach = Some(ReachShading::new(reach));
     let toggle = dashboard_toggle(record_dir, metadata, tap);
     let shown = ended_by_signal(run_live(app, handle, telemetry, Some(toggle)))
         .context("the dashboard failed");

@@ -8,10 +8,12 @@ use super::calibration::CalibrationState;
 use super::keys::{Action, Views, action_for};
 use super::notice::{Notices, Tone};
 use super::picture::LoopPicture;
+use super::reach_shading::{MapKey, ReachShading, Verdict, refusal_words};
 use super::replay::Replay;
 use crate::control::Gains;
 use crate::geometry::Pose;
 use crate::plan::Strategy;
+use crate::plan::reach::ReachMap;
 use crate::tactile::calibration::Calibration;
 use crate::telemetry::records::pose_of_array;
 use crate::telemetry::{LoopCommand, Telemetry};
@@ -100,6 +102,9 @@ pub struct App {
     pub calibration_path: String,
     /// Colours are off (NO_COLOR): the images and overlays are drawn as glyphs.
     pub plain: bool,
+    /// The reachable centres for the target being typed or moved, and the refusal's
+    /// offer (`None`: no shading, targets go to the loop unchecked).
+    pub reach: Option<ReachShading>,
 }
 
 impl App {
@@ -124,6 +129,7 @@ impl App {
             telemetry_dropped: 0,
             calibration_path: calibration_path.into(),
             plain: super::heatmap::colours_off(),
+            reach: None,
         }
     }
 
@@ -195,7 +201,93 @@ impl App {
     /// The dashboard's wall clock moved to `clock_s` (s since it started): stale notices
     /// clear. Whether anything shown changed.
     pub fn tick(&mut self, clock_s: f64) -> bool {
-        self.notices.tick(clock_s)
+        let notices = self.notices.tick(clock_s);
+        self.follow_reach() | notices
+    }
+
+    /// The reachable shading to draw, when a target is typed or moved and its map is made.
+    pub fn reach_shown(&self) -> Option<&ReachMap> {
+        self.reach.as_ref()?.current()
+    }
+
+    /// The map the shading wants: at the angle typed, moved or offered, from the loop's
+    /// estimate, while the multi-push planner is in force in the live view.
+    fn reach_key(&self) -> Option<MapKey> {
+        let reach = self.reach.as_ref()?;
+        if self.view != View::Live || self.replay.is_some() {
+            return None;
+        }
+        let multi_push = match &self.picture.plan {
+            Some(p) => p.strategy == Strategy::MultiPush.name(),
+            None => reach.settings.strategy == Strategy::MultiPush,
+        };
+        if !multi_push {
+            return None;
+        }
+        let typed = match &self.editor {
+            Some(editor @ Editor::Target(_)) => match parse_editor(editor) {
+                Ok(LoopCommand::SetTarget(p)) => Some(p.angle),
+                _ => None,
+            },
+            _ => None,
+        };
+        let angle = typed
+            .or(self.moving_target.map(|t| t[2]))
+            .or(reach.offer.map(|p| p.angle))?;
+        Some(MapKey {
+            start: self.estimated_pose()?,
+            angle,
+        })
+    }
+
+    /// The loop's latest estimate of the peg's pose.
+    fn estimated_pose(&self) -> Option<Pose> {
+        let p = &self.picture;
+        p.cycle.as_ref().map(|c| pose_of_array(c.pose)).or_else(|| {
+            let s = p.pose.as_ref()?.pose.as_ref()?;
+            Some(Pose::new(s.centre_mm[0], s.centre_mm[1], s.angle_rad))
+        })
+    }
+
+    /// Keep the shading's map on the key wanted now; whether what is drawn changed.
+    fn follow_reach(&mut self) -> bool {
+        let key = self.reach_key();
+        let Some(reach) = &mut self.reach else {
+            return false;
+        };
+        let before = reach.current().is_some();
+        reach.want(key);
+        reach.poll() | (before != reach.current().is_some())
+    }
+
+    /// Send `target`, or refuse it at once when the shading's map of its angle from the
+    /// estimate leaves it out, keeping the nearest reachable target for Enter. Without a
+    /// map made yet the loop's planner decides.
+    fn send_target(&mut self, target: Pose) -> Result<Vec<Effect>, ()> {
+        self.follow_reach();
+        let start = self.estimated_pose();
+        if let Some(reach) = &mut self.reach
+            && let Some(start) = start
+        {
+            reach.want(Some(MapKey {
+                start,
+                angle: target.angle,
+            }));
+            if let Verdict::Unreachable(nearest) = reach.verdict(&target) {
+                reach.offer = nearest.map(|n| n.pose);
+                let words = refusal_words(&target, nearest.as_ref());
+                self.say(Tone::Refused, words);
+                return Err(());
+            }
+        }
+        Ok(self.ask(LoopCommand::SetTarget(target)))
+    }
+
+    /// Forget the refusal's offer (the target is being changed).
+    fn drop_offer(&mut self) {
+        if let Some(reach) = &mut self.reach {
+            reach.offer = None;
+        }
     }
 
     /// The strategy in force (the latest plan's), as an index into [`STRATEGIES`].
@@ -211,6 +303,7 @@ impl App {
             Action::Close => {
                 self.help = false;
                 self.moving_target = None;
+                self.drop_offer();
             }
             Action::PauseResume => {
                 let paused = self.picture.status.as_ref().is_some_and(|s| s.paused);
@@ -235,10 +328,24 @@ impl App {
                     _ => View::Calibration,
                 }
             }
-            Action::TypeTarget => self.editor = Some(Editor::Target(String::new())),
+            Action::TypeTarget => {
+                self.drop_offer();
+                self.editor = Some(Editor::Target(String::new()));
+            }
             Action::MoveTarget(dx, dy, da) => self.move_target(dx, dy, da),
             Action::SendTarget => match self.moving_target.take() {
-                Some(t) => return self.ask(LoopCommand::SetTarget(pose_of_array(t))),
+                // After a refusal Enter takes the nearest reachable target offered.
+                _ if self.reach.as_ref().is_some_and(|r| r.offer.is_some()) => {
+                    let offer = self.reach.as_mut().and_then(|r| r.offer.take());
+                    if let Some(offer) = offer {
+                        return self.ask(LoopCommand::SetTarget(offer));
+                    }
+                }
+                Some(t) => match self.send_target(pose_of_array(t)) {
+                    Ok(effects) => return effects,
+                    // Refused: the target stays to be moved on from.
+                    Err(()) => self.moving_target = Some(t),
+                },
                 None => self.say(
                     Tone::Refused,
                     "no moved target to send: move it first with ←↑↓→ , .",
@@ -333,6 +440,7 @@ impl App {
     }
 
     fn move_target(&mut self, dx: f64, dy: f64, da_deg: f64) {
+        self.drop_offer();
         let from = self
             .moving_target
             .or_else(|| self.picture.plan.as_ref().map(|p| p.target))
@@ -398,6 +506,9 @@ impl App {
                     return Vec::new();
                 };
                 return match parse_editor(&editor) {
+                    Ok(LoopCommand::SetTarget(target)) => {
+                        self.send_target(target).unwrap_or_default()
+                    }
                     Ok(command) => self.ask(command),
                     Err(why) => {
                         self.say(Tone::Refused, why);

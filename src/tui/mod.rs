@@ -10,6 +10,8 @@
 //!   each key does, as [`app::Effect`]s for the event loop to carry out;
 //! - [`keys`]: the one key table the handler, the footer, the help overlay and
 //!   `reorient dashboard --help` all read;
+//! - [`reach_shading`]: the reachable centres for the target being typed or moved (a
+//!   worker thread makes the map), the refusal of a target outside them and its offer;
 //! - [`calibration`]: the calibration view's state (threshold, Otsu, creep hold test, fit,
 //!   compensation, the calibration file); [`replay`]: the replay cursor;
 //! - widgets, one file each: [`heatmap`], [`states`], [`charts`], [`topdown`], [`status`],
@@ -36,6 +38,7 @@ pub mod keys;
 pub mod notice;
 pub mod picture;
 pub mod progress;
+pub mod reach_shading;
 pub mod replay;
 pub mod signals;
 pub mod states;

@@ -1,15 +1,20 @@
 //! The top-down view of the pad: its outline, the planned arcs (each step's peg-centre
 //! path), the contact's path, the peg's outline at intervals (faint) and now (bright), and
 //! the target pose (a cross with its axis), the two pushers (P pushing, p waiting) and a
-//! transit's path between them. Pad row 0 is at the top, as in the heat maps.
+//! transit's path between them; under them all, while a target is typed or moved, the
+//! reachable centres at its angle ([`super::reach_shading`]): faint green cells, or `·`
+//! with colours off. Pad row 0 is at the top, as in the heat maps.
 
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
 use ratatui::style::{Color, Style};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::Block;
 use ratatui::widgets::canvas::{Canvas, Context, Line as CanvasLine, Points};
+use ratatui::widgets::{Block, Widget};
 
 use super::app::App;
+use crate::plan::reach::ReachMap;
 use crate::tactile::image::PAD_SIZE_MM;
 
 /// The view's extent beyond the pad (mm): the peg protrudes 10 mm each side, and the
@@ -48,8 +53,22 @@ fn polyline(ctx: &mut Context, points: &[[f64; 2]], closed: bool, color: Color) 
 /// The estimated peg's colour.
 const ESTIMATE: Color = Color::Cyan;
 
-/// The overlays' legend: colours, or with colours off the letters drawn at the points.
-fn legend(plain: bool) -> Line<'static> {
+/// The reachable cells' background, and their glyph with colours off.
+pub const REACHABLE: Color = Color::Rgb(0, 55, 25);
+pub const REACHABLE_GLYPH: &str = "·";
+
+/// The overlays' legend: colours, or with colours off the letters drawn at the points;
+/// the reachable shading's entry while it is drawn.
+fn legend(plain: bool, shading: bool) -> Line<'static> {
+    let mut spans = vec![Span::raw(" ")];
+    if shading {
+        if plain {
+            spans.push(Span::raw(format!("{REACHABLE_GLYPH} reach  ")));
+        } else {
+            spans.push(Span::styled("■ ", Style::default().fg(REACHABLE)));
+            spans.push(Span::raw("reach  "));
+        }
+    }
     let items = [
         (Color::Blue, "plan"),
         (Color::Green, "contact path"),
@@ -58,7 +77,6 @@ fn legend(plain: bool) -> Line<'static> {
         (PUSHER, "P/p pusher"),
         (TRANSIT, "transit"),
     ];
-    let mut spans = vec![Span::raw(" ")];
     for (colour, name) in items {
         if !plain {
             spans.push(Span::styled("■ ", Style::default().fg(colour)));
@@ -68,14 +86,94 @@ fn legend(plain: bool) -> Line<'static> {
     Line::from(spans)
 }
 
+/// The view: the canvas, and the reachable shading under what it drew — a background
+/// tint that keeps the canvas's glyphs, or with colours off `·` in the cells it left blank.
+pub fn top_down(app: &App) -> impl Widget + '_ {
+    TopDown {
+        shading: app.reach_shown(),
+        plain: app.plain,
+        canvas: canvas(app),
+    }
+}
+
+struct TopDown<'a, C: Widget> {
+    shading: Option<&'a ReachMap>,
+    plain: bool,
+    canvas: C,
+}
+
+impl<C: Widget> Widget for TopDown<'_, C> {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        self.canvas.render(area, buf);
+        if let Some(map) = self.shading {
+            shade(map, Block::bordered().inner(area), self.plain, buf);
+        }
+    }
+}
+
+/// The pad extent of the view, x then y (mm), as the canvas's bounds give it.
+fn view_extent() -> ([f64; 2], [f64; 2]) {
+    let side = PAD_SIZE_MM;
+    (
+        [-MARGIN_MM, side + MARGIN_MM],
+        [-MARGIN_MM, side + MARGIN_MM],
+    )
+}
+
+/// Mark the cells of `inner` (the canvas's inside) that hold a reachable grid centre of
+/// `map`'s first angle: a cell covers a (width/columns) × (height/rows) mm patch of the
+/// view, pad y growing downwards.
+fn shade(map: &ReachMap, inner: Rect, plain: bool, buf: &mut Buffer) {
+    let Some(angle) = map.angles.first() else {
+        return;
+    };
+    if inner.width == 0 || inner.height == 0 {
+        return;
+    }
+    let (xs, ys) = view_extent();
+    let w = (xs[1] - xs[0]) / f64::from(inner.width);
+    let h = (ys[1] - ys[0]) / f64::from(inner.height);
+    let r = &map.region;
+    let (cols, rows) = (r.columns(), r.rows());
+    // The grid indices k with lo ≤ origin + k·step < hi.
+    let span = |lo: f64, hi: f64, origin: f64, n: usize| {
+        let first = ((lo - origin) / r.step).ceil().max(0.0);
+        let past = ((hi - origin) / r.step).ceil().min(n as f64);
+        (first as usize)..(past.max(first) as usize)
+    };
+    for cy in 0..inner.height {
+        let y0 = ys[0] + f64::from(cy) * h;
+        let js = span(y0, y0 + h, r.min.y, rows);
+        for cx in 0..inner.width {
+            let x0 = xs[0] + f64::from(cx) * w;
+            let is = span(x0, x0 + w, r.min.x, cols);
+            let reachable = js.clone().any(|j| {
+                is.clone()
+                    .any(|i| angle.pushes.get(j * cols + i).is_some_and(|p| p.is_some()))
+            });
+            if !reachable {
+                continue;
+            }
+            let cell = &mut buf[(inner.x + cx, inner.y + cy)];
+            if plain {
+                if cell.symbol() == " " {
+                    cell.set_symbol(REACHABLE_GLYPH);
+                }
+            } else {
+                cell.set_bg(REACHABLE);
+            }
+        }
+    }
+}
+
 /// The view's canvas.
-pub fn top_down(app: &App) -> Canvas<'_, impl Fn(&mut Context<'_>) + '_> {
+fn canvas(app: &App) -> Canvas<'_, impl Fn(&mut Context<'_>) + '_> {
     let side = PAD_SIZE_MM;
     Canvas::default()
         .block(
             Block::bordered()
                 .title(" top-down: pad, true peg (white), earlier (grey) ")
-                .title_bottom(legend(app.plain)),
+                .title_bottom(legend(app.plain, app.reach_shown().is_some())),
         )
         .marker(Marker::Braille)
         .x_bounds([-MARGIN_MM, side + MARGIN_MM])

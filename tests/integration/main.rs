@@ -19,6 +19,7 @@ mod closed_stdout;
 mod common;
 mod dashboard_live;
 mod dashboard_pty;
+mod dashboard_reach;
 mod dashboard_terminal;
 mod dashboard_views;
 mod decode_cli;

@@ -41,6 +41,7 @@ fn an_unreachable_target_exits_1_with_the_reason_and_a_nearest_target_that_is_re
     assert!((deg - TARGET[2]).abs() <= 5.0 + 1e-9, "{nearest}");
     assert!((x - TARGET[0]).hypot(y - TARGET[1]) > 0.25 || (deg - TARGET[2]).abs() > 0.5);
     let offered = format!("{x},{y},{deg}");
+    println!("{target}: exit 1, offered {offered} ({pushes} pushes)");
     assert!(
         stderr.contains(&format!(
             "nearest reachable target: {x:.3},{y:.3},{deg:.3} ({pushes} pushes)"
