@@ -5,9 +5,11 @@
 //! margin, pushing speed). A target whose grid point is outside the map is refused at
 //! once with the nearest reachable target at that angle offered; Enter then takes it.
 //!
-//! The map takes tens of milliseconds or more (benches/dashboard.rs,
-//! `reach_shading_one_angle`), so a worker thread makes it: the dashboard asks for the
-//! map of a [`MapKey`] (start, angle) and picks the answer up on its render tick. It asks
+//! The map solves every multi-push candidate at 112 × 112 grid points, 7.5 times the
+//! points of one angle of `reach`'s ±10 mm square, whose budget is 5 s for 41 angles
+//! (≈ 120 ms each): more than a 33 ms render tick (benches/dashboard.rs,
+//! `reach_shading_one_angle_pad_0p5mm`, measures it). So a worker thread makes it: the
+//! dashboard asks for the map of a [`MapKey`] (start, angle) and picks the answer up on its render tick. It asks
 //! again only when the angle changes or the estimate moves by more than
 //! [`START_MOVE_MM`] or [`START_TURN_RAD`] (the estimate's noise would otherwise ask on
 //! every frame); the worker makes only the latest map asked for.
