@@ -10,6 +10,7 @@ use reorient::runtime::lockstep::PegSim;
 use reorient::runtime::scenario::Scenario;
 use reorient::tactile::calibration::Calibration;
 use reorient::tui::demo::{Demo, dashboard_scenario};
+use reorient::tui::reach_shading::{ReachSettings, ReachShading};
 use reorient::tui::{App, DashboardError, keys, run_live};
 
 use super::live_args::{LiveArgs, live_commands};
@@ -171,6 +172,7 @@ fn open_with(
 ) -> Result<()> {
     config.frame_mode = FrameMode::Raw;
     let metadata = run_metadata(&config, calibration)?;
+    let reach = ReachSettings::of(&config.reorient, &config.peg);
     let mut sim = PegSim::new(config).context("cannot start the simulation")?;
     let telemetry = sim.telemetry.subscribe(TELEMETRY_CAPACITY);
     let tap = sim.telemetry.subscribe(RECORDER_CAPACITY);
@@ -193,6 +195,7 @@ fn open_with(
     }
     let mut app = App::live(true, calibration_path);
     app.demo = demo;
+    app.reach = Some(ReachShading::new(reach));
     let toggle = dashboard_toggle(record_dir, metadata, tap);
     let shown = ended_by_signal(run_live(app, handle, telemetry, Some(toggle)))
         .context("the dashboard failed");
