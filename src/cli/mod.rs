@@ -6,7 +6,6 @@ use clap::{Parser, Subcommand};
 
 pub mod arm;
 pub mod calibrate;
-mod contact_file;
 pub mod dashboard;
 pub mod decode;
 pub mod emulate;

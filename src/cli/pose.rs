@@ -4,11 +4,11 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use reorient::tactile::image_file::{RawThreshold, decode_contact_image};
 use reorient::tactile::line_fit::wrap_axis_angle;
 use reorient::tactile::{ContactPose, PAD_PITCH_MM, PoseConfig, PoseEstimator, estimate_pose};
 use serde_json::{Value, json};
 
-use super::contact_file::{RawThreshold, decode_contact_image};
 use super::output::outln;
 use super::parse::point;
 use super::pose_overlay::write_overlay;

@@ -20,9 +20,11 @@
 //!    aware of clipping by the pad border and of short patches; over a grasp, the
 //!    [`PoseEstimator`] unwraps the angle and learns the peg's width ([`width`]).
 //!
-//! Before the pipeline, [`calibration`] chooses the threshold and compensates creep.
+//! Before the pipeline, [`calibration`] chooses the threshold and compensates creep;
+//! [`image_file`] decodes a PBM, PGM or PNG file's bytes into a [`ContactImage`].
 //!
-//! Units: millimetres and radians; no I/O (file reading lives in `cli/`).
+//! Units: millimetres and radians; no I/O (file reading lives in `cli/`: the modules here
+//! take bytes and text).
 
 pub mod calibration;
 pub mod cleanup;
@@ -31,6 +33,7 @@ pub mod footprint;
 pub mod hough;
 pub mod hull;
 pub mod image;
+pub mod image_file;
 pub mod line_fit;
 pub mod moments;
 pub mod pose;

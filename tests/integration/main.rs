@@ -24,6 +24,7 @@ mod dashboard_views;
 mod decode_cli;
 mod emulate_cli;
 mod foxglove_schemas;
+mod fuzz_equivalent;
 mod layers;
 mod live_server;
 mod mechanics_appendix1;

@@ -5,13 +5,45 @@
 //! image (non-zero is contact); any other is a raw image whose grey level is the taxel's
 //! raw level, thresholded at the given level or, by default, at Otsu's level
 //! (imageproc's `otsu_level`, Otsu 1979). Colour images are converted to luma.
+//!
+//! This is the library's entry point for image files (`reorient pose` and the fuzz target
+//! `contact_file` call it); it never panics on any bytes and allocates at most 1 MiB for
+//! the pixels (the size is checked from the header before decoding).
 
 use std::io::Cursor;
 
-use anyhow::{Context, Result, bail};
 use image::{DynamicImage, ImageFormat, ImageReader, Limits};
 use imageproc::contrast::otsu_level;
-use reorient::tactile::{ContactImage, PAD_TAXELS};
+
+use super::image::{ContactImage, ImageError, PAD_TAXELS};
+
+/// Why bytes are not a usable contact image.
+#[derive(Debug, thiserror::Error)]
+pub enum ImageFileError {
+    /// The header could not be read.
+    #[error("cannot read the image header: {0}")]
+    Header(String),
+    /// Not a format this reader takes.
+    #[error("not a PBM, PGM or PNG image (unrecognised header)")]
+    Unrecognised,
+    /// A format this reader does not take.
+    #[error("a {0} image: expected PBM, PGM or PNG")]
+    Format(String),
+    /// The size could not be read.
+    #[error("cannot read the image size: {0}")]
+    Size(String),
+    /// Not 44×44.
+    #[error("the image is {width}×{height}; a tactile frame is 44×44")]
+    Dimensions { width: u32, height: u32 },
+    /// The pixel data failed to decode.
+    #[error("the image data is corrupt: {0}")]
+    Corrupt(String),
+    /// The pixels do not make a contact image.
+    #[error(transparent)]
+    Image(#[from] ImageError),
+}
+
+type Result<T> = std::result::Result<T, ImageFileError>;
 
 /// How a raw (grey-level) image is thresholded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,28 +64,33 @@ pub struct DecodedFrame {
 
 /// Decode a 44×44 contact image from the bytes of a PBM, PGM or PNG file.
 pub fn decode_contact_image(bytes: &[u8], threshold: RawThreshold) -> Result<DecodedFrame> {
+    let header = |e: std::io::Error| ImageFileError::Header(e.to_string());
     let reader = ImageReader::new(Cursor::new(bytes))
         .with_guessed_format()
-        .context("cannot read the image header")?;
+        .map_err(header)?;
     let Some(format) = reader.format() else {
-        bail!("not a PBM, PGM or PNG image (unrecognised header)");
+        return Err(ImageFileError::Unrecognised);
     };
     if !matches!(format, ImageFormat::Pnm | ImageFormat::Png) {
-        bail!("a {format:?} image: expected PBM, PGM or PNG");
+        return Err(ImageFileError::Format(format!("{format:?}")));
     }
     let (width, height) = reader
         .into_dimensions()
-        .context("cannot read the image size")?;
+        .map_err(|e| ImageFileError::Size(e.to_string()))?;
     if (width, height) != (PAD_TAXELS as u32, PAD_TAXELS as u32) {
-        bail!("the image is {width}×{height}; a tactile frame is 44×44");
+        return Err(ImageFileError::Dimensions { width, height });
     }
-    let mut reader = ImageReader::new(Cursor::new(bytes)).with_guessed_format()?;
+    let mut reader = ImageReader::new(Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(header)?;
     let mut limits = Limits::default();
     limits.max_image_width = Some(PAD_TAXELS as u32);
     limits.max_image_height = Some(PAD_TAXELS as u32);
     limits.max_alloc = Some(1 << 20);
     reader.limits(limits);
-    let decoded = reader.decode().context("the image data is corrupt")?;
+    let decoded = reader
+        .decode()
+        .map_err(|e| ImageFileError::Corrupt(e.to_string()))?;
     let is_pbm = bytes.starts_with(b"P1") || bytes.starts_with(b"P4");
     frame_from_pixels(&decoded, is_pbm, threshold)
 }
@@ -138,7 +175,7 @@ mod tests {
     fn wrong_size_and_garbage_are_errors() {
         let small = b"P1\n2 2\n1 0\n0 1\n";
         let err = decode_contact_image(small, RawThreshold::Otsu).unwrap_err();
-        assert!(format!("{err:#}").contains("2×2"), "{err:#}");
+        assert!(err.to_string().contains("2×2"), "{err}");
         assert!(decode_contact_image(b"hello", RawThreshold::Otsu).is_err());
         let mut truncated = pbm_with(|_, _| true);
         truncated.truncate(100);

@@ -1,0 +1,7 @@
+//! Fuzz the board link's request and reply parsers: the body, with the properties it
+//! checks, is `reorient::testkit::parser_checks::board_protocol` (shared with the proptest
+//! equivalent in tests/integration/fuzz_equivalent.rs).
+
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| reorient::testkit::parser_checks::board_protocol(data));

@@ -1,0 +1,7 @@
+//! Fuzz the PBM/PGM/PNG contact-image loader: the body, with the properties it checks, is
+//! `reorient::testkit::parser_checks::contact_file` (shared with the proptest equivalent in
+//! tests/integration/fuzz_equivalent.rs).
+
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| reorient::testkit::parser_checks::contact_file(data));

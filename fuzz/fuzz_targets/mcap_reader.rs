@@ -1,0 +1,7 @@
+//! Fuzz the recording reader and replay: the body, with the properties it checks, is
+//! `reorient::testkit::parser_checks::mcap_reader` (shared with the proptest equivalent in
+//! tests/integration/fuzz_equivalent.rs).
+
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| reorient::testkit::parser_checks::mcap_reader(data));
