@@ -74,18 +74,14 @@ pub struct LocusArgs {
     /// Solve the sliding-contact problem instead (needs --mu).
     #[arg(long, requires = "mu")]
     pub sliding: bool,
-    /// Friction coefficient at the pushing contact (with --sliding).
+    /// Friction coefficient at the pushing contact (with --sliding only: the fixed contact
+    /// has no slip to resist, so it is refused without).
     #[arg(long, value_name = "M", allow_hyphen_values = true)]
     pub mu: Option<f64>,
     /// Direction of the contact normal into the object, degrees from the pure translation
-    /// line (with --sliding).
-    #[arg(
-        long,
-        value_name = "DEG",
-        default_value_t = 0.0,
-        allow_hyphen_values = true
-    )]
-    pub normal_deg: f64,
+    /// line (with --sliding only; refused without). Default 0.
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
+    pub normal_deg: Option<f64>,
     /// Relative tolerance on the distance from the contact to each centre.
     #[arg(
         long,
@@ -114,6 +110,18 @@ pub fn colon_numbers(text: &str, parts: usize, what: &str) -> Result<Vec<f64>> {
 }
 
 pub fn run(args: &LocusArgs) -> Result<()> {
+    // The sliding contact's flags would silently do nothing on the fixed contact.
+    if !args.sliding {
+        for (given, flag) in [
+            (args.mu.is_some(), "--mu"),
+            (args.normal_deg.is_some(), "--normal-deg"),
+        ] {
+            if given {
+                bail!("{flag} applies only with --sliding (the fixed contact does not slip)");
+            }
+        }
+    }
+    let normal_deg = args.normal_deg.unwrap_or(0.0);
     let region = parse_shape(&args.shape).context("--shape")?;
     let contact = point(&args.contact).map_err(|e| anyhow::anyhow!("--contact: {e}"))?;
     let contact = Vec2::new(contact[0], contact[1]);
@@ -146,13 +154,13 @@ pub fn run(args: &LocusArgs) -> Result<()> {
         if !(mu.is_finite() && mu >= 0.0) {
             bail!("--mu must be a finite friction coefficient ≥ 0, got {mu}");
         }
-        if !args.normal_deg.is_finite() {
+        if !normal_deg.is_finite() {
             bail!("--normal-deg must be finite");
         }
         sliding_contact_locus(
             &region,
             contact,
-            args.normal_deg.to_radians(),
+            normal_deg.to_radians(),
             mu,
             &spec,
             tolerance,
@@ -225,7 +233,7 @@ fn locus_json(locus: &Locus, args: &LocusArgs, offset: f64) -> serde_json::Value
             "max_deviation": f.max_deviation,
             "rms_deviation": f.rms_deviation,
         })),
-        "sliding": args.sliding.then(|| json!({"mu": args.mu, "normal_deg": args.normal_deg})),
+        "sliding": args.sliding.then(|| json!({"mu": args.mu, "normal_deg": args.normal_deg.unwrap_or(0.0)})),
         "points": points,
     })
 }

@@ -40,19 +40,37 @@ pub struct PlantArgs {
     /// straight-line approximation of the rotation-centre locus; in [0.01, 10000].
     #[arg(long, default_value_t = 35.0, value_parser = parse::number_in("δ", DELTA_RANGE.0, DELTA_RANGE.1), allow_hyphen_values = true)]
     pub delta: f64,
-    /// ρ in mm: radius of the desired arc (curve only); in [0.1, 1000000].
-    #[arg(long, default_value_t = 200.0, value_parser = parse::number_in("ρ", RHO_RANGE.0, RHO_RANGE.1), allow_hyphen_values = true)]
-    pub rho: f64,
+    /// ρ in mm: radius of the desired arc (curve only; refused with the line); in
+    /// [0.1, 1000000]. Default 200.
+    #[arg(long, value_parser = parse::number_in("ρ", RHO_RANGE.0, RHO_RANGE.1), allow_hyphen_values = true)]
+    pub rho: Option<f64>,
 }
 
+/// ρ (mm) when `--rho` is not given.
+pub const DEFAULT_RHO: f64 = 200.0;
+
 impl PlantArgs {
-    /// The plant for `model`; the arc about `centre` (mm).
+    /// The plant for `model`; the arc about `centre` (mm). A `--rho` given with the line
+    /// model is refused: it would silently do nothing.
     pub fn plant(&self, model: ModelKind, centre: [f64; 2]) -> anyhow::Result<Plant> {
         Ok(match model {
-            ModelKind::Line => Plant::straight_line(self.v0, self.delta)?,
-            ModelKind::Curve => Plant::curvilinear(self.v0, self.delta, self.rho, centre)?,
+            ModelKind::Line => {
+                curve_only(self.rho.is_some(), "--rho")?;
+                Plant::straight_line(self.v0, self.delta)?
+            }
+            ModelKind::Curve => {
+                Plant::curvilinear(self.v0, self.delta, self.rho.unwrap_or(DEFAULT_RHO), centre)?
+            }
         })
     }
+}
+
+/// Refuse `flag`, given with the line model, that only the curve model reads.
+pub fn curve_only(given: bool, flag: &str) -> anyhow::Result<()> {
+    if given {
+        anyhow::bail!("{flag} applies only to the curve model; the straight line has no arc");
+    }
+    Ok(())
 }
 
 /// The plant parameters as reported in JSON.

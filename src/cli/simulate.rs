@@ -12,7 +12,7 @@ use reorient::plant::{Dynamics, Outline, Plant, PlantState, Sample, StepConfig, 
 
 use super::output::{emit, emit_json};
 use super::parse::{self, Polygon};
-use super::plant_args::{ModelKind, PlantArgs, PlantSummary, describe};
+use super::plant_args::{ModelKind, PlantArgs, PlantSummary, curve_only, describe};
 use super::plot;
 
 /// Simulate the closed loop on the straight-line or curvilinear model, and plot it.
@@ -45,13 +45,15 @@ pub struct SimulateArgs {
     pub gains: Gains,
     #[command(flatten)]
     pub plant: PlantArgs,
-    /// Centre `X,Y` (mm) of the desired arc (curve only).
-    #[arg(long, value_parser = parse::point, default_value = "0,0", allow_hyphen_values = true)]
-    pub centre: [f64; 2],
+    /// Centre `X,Y` (mm) of the desired arc (curve only; refused with the line). Default
+    /// 0,0.
+    #[arg(long, value_parser = parse::point, allow_hyphen_values = true)]
+    pub centre: Option<[f64; 2]>,
     /// Polar angle (degrees) of the starting contact point about the arc's centre (curve
-    /// only); 90 starts at the top of the circle, moving towards +x.
-    #[arg(long, default_value_t = 90.0, value_parser = parse::finite_number, allow_hyphen_values = true)]
-    pub psi0_deg: f64,
+    /// only; refused with the line); 90 starts at the top of the circle, moving towards
+    /// +x. Default 90.
+    #[arg(long, value_parser = parse::finite_number, allow_hyphen_values = true)]
+    pub psi0_deg: Option<f64>,
     /// Initial φ in degrees: angle of the pure translation line from the desired path.
     #[arg(long, default_value_t = 20.0, value_parser = parse::finite_number, allow_hyphen_values = true)]
     pub phi0_deg: f64,
@@ -153,7 +155,11 @@ struct Report<'a> {
 }
 
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
-    let plant = args.plant.plant(args.model, args.centre)?;
+    if args.model == ModelKind::Line {
+        curve_only(args.centre.is_some(), "--centre")?;
+        curve_only(args.psi0_deg.is_some(), "--psi0-deg")?;
+    }
+    let plant = args.plant.plant(args.model, centre(&args))?;
     let law = PushLaw::for_plant(&plant, args.gains)
         .with_saturation(args.sat_deg.to_radians())
         .context("--sat-deg")?
@@ -202,9 +208,14 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     emit(&out)
 }
 
+/// The arc's centre: `--centre` or the origin.
+fn centre(args: &SimulateArgs) -> [f64; 2] {
+    args.centre.unwrap_or([0.0, 0.0])
+}
+
 fn initial_state(args: &SimulateArgs, plant: &Plant) -> PlantState {
     let s = if plant.rho().is_some() {
-        args.psi0_deg.to_radians()
+        args.psi0_deg.unwrap_or(90.0).to_radians()
     } else {
         0.0
     };
@@ -227,7 +238,7 @@ fn print_json(
     let report = Report {
         plant: PlantSummary::new(args.model, plant),
         dynamics: if args.linear { "linear" } else { "nonlinear" },
-        centre: plant.rho().map(|_| args.centre),
+        centre: plant.rho().map(|_| centre(args)),
         gains: args.gains.row().iter().copied().collect(),
         sat_deg: args.sat_deg,
         dead_band: args.dead_band,

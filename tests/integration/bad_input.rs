@@ -376,6 +376,26 @@ const BAD_SETTINGS: &[(&str, &str)] = &[
     ("seed = \"x\"", "seed"),
 ];
 
+/// Flags that do nothing in the context given, with the flag the refusal must name: valid
+/// values, so only the context is wrong (a silently ignored flag runs something else than
+/// what was asked).
+const NOT_APPLICABLE: &[(&str, &str)] = &[
+    ("locus --shape rect:20,10 --contact 10,0 --mu 0.3", "--mu"),
+    ("locus --shape rect:20,10 --contact 10,0 --mu -0.3", "--mu"),
+    (
+        "locus --shape rect:20,10 --contact 10,0 --normal-deg 10",
+        "--normal-deg",
+    ),
+    ("poles --model line --gains -10,-0.1 --rho 100", "--rho"),
+    ("place --model line --poles -1,-2 --rho 100", "--rho"),
+    ("simulate line --gains -10,-0.07 --rho 100", "--rho"),
+    ("simulate line --gains -10,-0.07 --centre 5,5", "--centre"),
+    (
+        "simulate line --gains -10,-0.07 --psi0-deg 45",
+        "--psi0-deg",
+    ),
+];
+
 /// The rows: argument lists with the needle their message must contain.
 fn rows(dir: &Path) -> Vec<(Vec<String>, String)> {
     let mut rows = Vec::new();
@@ -450,6 +470,12 @@ fn rows(dir: &Path) -> Vec<(Vec<String>, String)> {
                 .collect();
             rows.push((args, shown.to_owned()));
         }
+    }
+    for (line, flag) in NOT_APPLICABLE {
+        rows.push((
+            line.split(' ').map(str::to_owned).collect(),
+            (*flag).to_owned(),
+        ));
     }
     // Settings files with a bad value: the message names the key.
     for (i, (text, key)) in BAD_SETTINGS.iter().enumerate() {

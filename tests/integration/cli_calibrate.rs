@@ -40,9 +40,11 @@ fn creep_then_sweep_write_and_merge_one_calibration() {
     let doc: serde_json::Value = serde_json::from_str(json.trim()).unwrap();
     let c = doc["creep"]["coefficient"].as_f64().unwrap();
     let tau = doc["creep"]["time_constant_s"].as_f64().unwrap();
-    // the sensor model's law: c = 3.8, τ = 10 s
-    assert!((c / 3.8 - 1.0).abs() < 0.05, "{c}");
-    assert!((tau / 10.0 - 1.0).abs() < 0.10, "{tau}");
+    // the sensor model's law: c = 3.8, τ = 10 s. docs/calibration.md: the raw-level fit is
+    // within 0.1 % (a 300 s hold gives c = 3.8002, τ = 10.0075 s); a 0.05 % margin
+    println!("calibrate creep --duration 300: c = {c:.4}, τ = {tau:.4} s");
+    assert!((c / 3.8 - 1.0).abs() < 0.0015, "{c}");
+    assert!((tau / 10.0 - 1.0).abs() < 0.0015, "{tau}");
     assert_eq!(doc["out"]["merged"], false);
 
     assert_refused(
@@ -184,8 +186,11 @@ fn a_comparator_only_hold_fits_the_law_from_areas() {
     assert_eq!(doc["method"], "comparator areas");
     let c = doc["creep"]["coefficient"].as_f64().unwrap();
     let tau = doc["creep"]["time_constant_s"].as_f64().unwrap();
-    assert!((c / 3.8 - 1.0).abs() < 0.08, "{c}");
-    assert!((tau / 10.0 - 1.0).abs() < 0.25, "{tau}");
+    // docs/calibration.md: over a 300 s hold c = 3.832 (+0.85 %), τ = 10.48 s (+4.8 %, the
+    // onset sweep's bias); c within 1.5 % (the 0.85 % and a margin), τ 3–6 % high
+    println!("calibrate creep --comparator --duration 300: c = {c:.4}, τ = {tau:.4} s");
+    assert!((c / 3.8 - 1.0).abs() < 0.015, "{c}");
+    assert!((0.03..0.06).contains(&(tau / 10.0 - 1.0)), "{tau}");
     assert_refused(
         &["calibrate", "creep", "--comparator", "--per-taxel"],
         "cannot be used with",

@@ -31,20 +31,91 @@ fn json_plans_end_on_the_target_with_the_computed_geometry() {
     }
 }
 
+/// Walk a plan's steps from `start` (x, y, degrees) by plane geometry written here, apart
+/// from the planner: an arc turns the peg's centre about its centre by its sweep and the
+/// axis by the same angle, a translation moves the centre by its offset. Each step's
+/// printed end must be where its segment takes the previous end (to 1e-6 mm and 1e-6°:
+/// the JSON's f64s), and the last must be `target`.
+fn check_plan_geometry(what: &str, plan: &serde_json::Value, start: [f64; 3], target: [f64; 3]) {
+    let num = |v: &serde_json::Value| v.as_f64().unwrap_or_else(|| panic!("{what}: {v}"));
+    let wrap = |deg: f64| (deg + 180.0).rem_euclid(360.0) - 180.0;
+    let steps = plan["steps"].as_array().expect("steps");
+    assert!(!steps.is_empty(), "{what}: no steps");
+    let mut at = start;
+    for (k, s) in steps.iter().enumerate() {
+        let next = match s["kind"].as_str() {
+            Some("arc") => {
+                let (cx, cy) = (num(&s["centre"][0]), num(&s["centre"][1]));
+                let sweep = num(&s["sweep_deg"]);
+                let (sin, cos) = sweep.to_radians().sin_cos();
+                let (rx, ry) = (at[0] - cx, at[1] - cy);
+                [
+                    cx + cos * rx - sin * ry,
+                    cy + sin * rx + cos * ry,
+                    at[2] + sweep,
+                ]
+            }
+            Some("translation") => [
+                at[0] + num(&s["offset"][0]),
+                at[1] + num(&s["offset"][1]),
+                at[2],
+            ],
+            other => panic!("{what}: step {k} of kind {other:?}"),
+        };
+        let end = &s["end"];
+        let printed = [num(&end["x"]), num(&end["y"]), num(&end["angle_deg"])];
+        assert!(
+            (printed[0] - next[0]).abs() < 1e-6
+                && (printed[1] - next[1]).abs() < 1e-6
+                && wrap(printed[2] - next[2]).abs() < 1e-6,
+            "{what}: step {k} ends at {printed:?}, its segment from {at:?} gives {next:?}"
+        );
+        at = printed;
+    }
+    assert!(
+        (at[0] - target[0]).abs() < 1e-6
+            && (at[1] - target[1]).abs() < 1e-6
+            && wrap(at[2] - target[2]).abs() < 1e-6,
+        "{what}: ends at {at:?}, not the target {target:?}"
+    );
+}
+
 #[test]
-fn every_strategy_answers() {
-    for strategy in ["tangent", "bisect", "peg3", "one-step"] {
+fn every_strategy_answers_with_plans_that_reach_the_target() {
+    let (start, target) = ([28.0, 28.0, 0.0], [30.0, 30.0, -20.0]);
+    // The step counts of chapter 5: one push, two arcs (bisection and tangent arcs), the
+    // peg 3-step's three.
+    for (strategy, steps) in [("tangent", 2), ("bisect", 2), ("peg3", 3), ("one-step", 1)] {
         let doc = reorient_json(&format!(
             "plan --from 28,28,0 --to 30,30,-20 --strategy {strategy} --json"
         ));
-        assert!(
-            doc["plans"].as_array().is_some_and(|p| !p.is_empty()),
-            "{strategy}"
-        );
+        let plans = doc["plans"].as_array().expect("plans");
+        assert!(!plans.is_empty(), "{strategy}: no plan");
+        for (i, plan) in plans.iter().enumerate() {
+            let what = format!("{strategy} plan {i}");
+            assert_eq!(
+                plan["steps"].as_array().map(Vec::len),
+                Some(steps),
+                "{what}"
+            );
+            check_plan_geometry(&what, plan, start, target);
+        }
     }
     let doc =
         reorient_json("plan --from 28,28,0 --to 30,30,10 --via 29,29,5 --strategy bisect --json");
-    assert_eq!(doc["plans"].as_array().unwrap().len(), 1);
+    let plans = doc["plans"].as_array().unwrap();
+    assert_eq!(plans.len(), 1);
+    check_plan_geometry("bisect via", &plans[0], start, [30.0, 30.0, 10.0]);
+    // It passes through the waypoint: some step ends there.
+    assert!(
+        plans[0]["steps"].as_array().unwrap().iter().any(|s| {
+            let e = &s["end"];
+            (e["x"].as_f64().unwrap() - 29.0).abs() < 1e-6
+                && (e["y"].as_f64().unwrap() - 29.0).abs() < 1e-6
+                && (e["angle_deg"].as_f64().unwrap() - 5.0).abs() < 1e-6
+        }),
+        "the bisect plan does not pass through 29,29,5"
+    );
 }
 
 #[test]

@@ -85,9 +85,12 @@ const CURVE: [PrintedCase; 6] = [
     ),
 ];
 
+/// The thesis's plant (V0 = 10 mm/s, δ = 35 mm; ρ = 200 mm on the curve: the line has no
+/// radius, and `--rho` with it is refused).
 fn poles_json(model: &str, gains: &str) -> serde_json::Value {
+    let rho = if model == "curve" { " --rho 200" } else { "" };
     reorient_json(&format!(
-        "poles --model {model} --v0 10 --delta 35 --rho 200 --gains {gains} --json"
+        "poles --model {model} --v0 10 --delta 35{rho} --gains {gains} --json"
     ))
 }
 

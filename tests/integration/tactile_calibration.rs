@@ -91,8 +91,10 @@ fn assert_law_near(what: &str, law: CreepLaw, c_tol: f64, tau_tol: f64) {
 fn the_creep_fit_finds_the_models_law() {
     let truth = ArrayParams::default().creep;
     let fit = fitted_hold(1);
-    // ADC rounding (±½ level) and 5 mV read noise are the only errors: a few percent
-    assert_law_near("raw-level hold", fit.law, 0.05, 0.10);
+    // ADC rounding (±½ level) and 5 mV read noise are the only errors: docs/calibration.md
+    // reports c = 3.7996, τ = 9.9934 s (−0.01 %, −0.07 %); the claim is "within 0.1 %",
+    // checked with a margin of 0.05 %
+    assert_law_near("raw-level hold", fit.law, 0.0015, 0.0015);
     println!(
         "residual {:.3} levels RMS, {} taxels, {} samples",
         fit.residual_rms, fit.taxels_used, fit.samples_used
@@ -109,7 +111,11 @@ fn the_creep_fit_finds_the_models_law() {
         own[own.len() * 9 / 10]
     );
     assert_eq!(own.len(), fit.taxels_used);
-    assert!((median / truth.coefficient - 1.0).abs() < 0.05);
+    // docs: median 3.800 (every model taxel creeps alike): 0.1 % and a 0.05 % margin
+    assert!(
+        (median / truth.coefficient - 1.0).abs() < 0.0015,
+        "{median}"
+    );
     // the fitted law's 15-minute growth against the seed's "over 700 %"
     assert!(fit.law.factor(HOLD_S) - 1.0 > 7.0);
 }
@@ -228,8 +234,15 @@ fn the_sweep_plateau_and_otsu_on_the_simulated_array() {
         "sweep plateau: levels {}..={} (area {:.1} taxels, worst change {:.4}/level), chosen {}",
         plateau.from_level, plateau.to_level, plateau.area, plateau.worst_change, plateau.level
     );
-    // the plateau lies between the noise floor and the fully covered taxels' 75 ± spread
-    assert!(plateau.from_level > 1 && plateau.to_level < 75);
+    // docs/calibration.md: levels 5–63, chosen 33–34 over seeds 0–4 (this is seed 3);
+    // the ends are checked to ±1 level, the choice to the documented range
+    assert!(
+        (4..=6).contains(&plateau.from_level) && (62..=64).contains(&plateau.to_level),
+        "plateau {}..={}",
+        plateau.from_level,
+        plateau.to_level
+    );
+    assert!((33..=34).contains(&plateau.level), "{}", plateau.level);
     // area falls monotonically (to within one taxel's noise) over the sweep
     let at = |l: u8| points[usize::from(l) - 1].area;
     assert!(at(plateau.from_level) >= at(plateau.to_level));
@@ -238,8 +251,8 @@ fn the_sweep_plateau_and_otsu_on_the_simulated_array() {
     let levels: Vec<&[u8]> = frames.iter().map(raw).collect();
     let otsu = otsu_threshold(&levels, DEFAULT_TOUCHED_LEVEL).unwrap();
     println!("Otsu's level on raw frames: {otsu}");
-    // between the untouched taxels (0) and the fully covered ones (75 × gain)
-    assert!((5..75).contains(&otsu), "{otsu}");
+    // docs/calibration.md: Otsu's level on 20 raw frames is 35–38
+    assert!((35..=38).contains(&otsu), "{otsu}");
 }
 
 #[test]
@@ -354,7 +367,14 @@ fn hysteresis_of_a_stepped_load_is_creep_and_compensation_removes_most_of_it() {
     );
     assert_eq!(without.loads, 8);
     assert!(without.max_gap > 0.0);
-    assert!(with.max_gap_fraction < without.max_gap_fraction / 3.0);
+    // docs/calibration.md: 17.7 % of the span without, 0.07 % with; checked to ±0.5 % of
+    // the span without, and under 0.1 % with (a 0.03 % margin)
+    assert!(
+        (without.max_gap_fraction - 0.177).abs() < 0.005,
+        "{}",
+        without.max_gap_fraction
+    );
+    assert!(with.max_gap_fraction < 0.001, "{}", with.max_gap_fraction);
 }
 
 #[test]
@@ -390,8 +410,12 @@ fn the_creep_fit_from_areas_on_a_comparator_only_device() {
     }
     let fit = fit_creep_from_areas(&sweep, &hold).unwrap();
     // the onset sweep itself creeps by up to 4 % and the area is whole taxels: looser
-    // than the raw-level fit
-    assert_law_near("comparator-only, from areas", fit.law, 0.05, 0.15);
+    // than the raw-level fit. docs/calibration.md: c = 3.819 (+0.5 %), τ = 10.413 s
+    // (+4.1 %, the sweep's bias: "τ comes out ~4 % high"); c is checked within 1 % (the
+    // claim, 0.5 %, and a 0.5 % margin), τ's bias to 3–6 % (4–5 %, ±1 %)
+    assert_law_near("comparator-only, from areas", fit.law, 0.01, 0.06);
+    let tau_bias = fit.law.time_constant_s / ArrayParams::default().creep.time_constant_s - 1.0;
+    assert!(tau_bias > 0.03, "τ bias {tau_bias}");
     println!(
         "residual {:.2} taxels RMS over {} frames",
         fit.residual_rms, fit.samples

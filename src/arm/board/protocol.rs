@@ -834,14 +834,26 @@ mod doc_examples {
 
     #[test]
     fn load_trajectory_and_ack_examples() {
+        // The example's velocity word is the units' for 5 mm/s on the default prismatic
+        // axis (2000 counts/rev, 10 TPI, 256 µs): 3937.0 counts/s · 256 µs · 2^16.
+        let units = crate::arm::units::CountConversion::default();
+        let word = units
+            .velocity_word(5.0 * units.prismatic_counts_per_mm())
+            .unwrap();
+        assert_eq!(word, 66_052);
+        let doc = include_str!("../../../docs/protocol.md");
+        assert!(
+            doc.contains("velocity word\n66052 (5 mm/s"),
+            "docs/protocol.md"
+        );
         let (kind, payload) = Request::LoadTrajectory {
             axis: Axis::Prismatic,
-            trajectory: Trajectory::velocity(67_152, true),
+            trajectory: Trajectory::velocity(word, true),
         }
         .encode();
         assert_eq!(
             wire(7, 70_000, kind, &payload),
-            "00 04 01 26 07 04 70 11 01 04 01 08 18 01 01 01 04 50 06 01 01 01 01 01 05 dd 3f b9 83 00"
+            "00 04 01 26 07 04 70 11 01 04 01 08 18 01 01 01 04 04 02 01 01 01 01 01 05 e7 ba 32 99 00"
         );
         let (kind, payload) = Reply::Ack {
             echo_seq: 7,
