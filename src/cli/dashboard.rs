@@ -103,11 +103,18 @@ pub fn require_terminal() -> Result<()> {
 
 /// Open the dashboard until the user quits.
 pub fn run(args: DashboardArgs) -> Result<()> {
-    require_terminal()?;
+    // The inputs first, so that a bad one is named even where there is no terminal.
     let given = match &args.target {
         Some(text) => Some(pose(text, "--target")?),
         None => None,
     };
+    if !(args.speed.is_finite() && args.speed > 0.0) {
+        return Err(anyhow!(
+            "--speed must be a finite number > 0 (simulated seconds per second), got {}",
+            args.speed
+        ));
+    }
+    require_terminal()?;
     // The seeded target is drawn with no search (plan::targets), so it is at once.
     let seed = args.seed;
     let mut config = dashboard_scenario(seed).context("no target for the dashboard")?;

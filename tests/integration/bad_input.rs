@@ -100,7 +100,11 @@ fn flag_specs() -> Vec<Spec> {
     let creep = "calibrate creep --duration 5";
     let sensor = "emulate sensor --pty --duration 1";
     let board = "emulate board --pty --duration 1";
+    // Checked before the terminal: these rows run without one.
+    let dashboard = "dashboard";
     vec![
+        spec(dashboard, "--target", &[POSE]),
+        spec(dashboard, "--speed", &[REAL, POSITIVE]),
         // poles, place: the plant, the gains, the poles, the sampling step
         spec(poles, "--v0", &[REAL, POSITIVE, HUGE]),
         spec(poles, "--delta", &[REAL, POSITIVE, HUGE]),
