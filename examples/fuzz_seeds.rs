@@ -15,6 +15,7 @@ use reorient::arm::board::protocol::{Reply, Request};
 use reorient::arm::board::types::{Axis, AxisSet, PidFilter, StopKind, Trajectory};
 use reorient::geometry::Vec2;
 use reorient::tactile::calibration::Calibration;
+use reorient::tactile::calibration::file::CreepCalibration;
 use reorient::testkit::synthetic_frames::{PEGS, PegPose, pbm_text, render_frame};
 use reorient_sensor::firmware::{Firmware, FirmwareConfig, Matrix};
 use reorient_sensor::protocol::raw::{RawPacket, encode_raw_packet};
@@ -336,11 +337,14 @@ fn calibration(dir: &Path) -> Result<()> {
     };
     full.threshold.level = 34;
     full.threshold.plateau = Some([33, 36]);
-    full.creep.coefficient = 0.04;
-    full.creep.time_constant_s = 30.0;
-    full.creep.residual_rms = 0.5;
-    full.creep.hold_s = 120.0;
-    full.creep.taxels = vec![(0, 0.03), (1935, 0.05)];
+    full.creep = Some(CreepCalibration {
+        coefficient: 0.04,
+        time_constant_s: 30.0,
+        residual_rms: 0.5,
+        hold_s: 120.0,
+        taxels: vec![(0, 0.03), (1935, 0.05)],
+        ..CreepCalibration::default()
+    });
     write(dir, "full.toml", full.to_toml()?.as_bytes())?;
     Ok(())
 }

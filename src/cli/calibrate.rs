@@ -23,8 +23,8 @@ use reorient::tactile::calibration::threshold::{
     DEFAULT_PLATEAU_TOLERANCE, otsu_threshold, sweep_plateau,
 };
 use reorient::tactile::calibration::{
-    Calibration, CreepFitOptions, HoldRecorder, SweepPoint, ThresholdMethod, fit_creep_law,
-    rfc3339_utc,
+    Calibration, CreepFitOptions, HoldRecorder, SweepPoint, ThresholdMethod, calibration_to_update,
+    fit_creep_law, rfc3339_utc,
 };
 use reorient_sensor::protocol::FrameMode;
 use serde_json::json;
@@ -259,11 +259,6 @@ fn show(args: &ShowArgs) -> anyhow::Result<()> {
     }
     let s = calibration.sensor;
     let t = calibration.threshold;
-    let c = &calibration.creep;
-    let unit = match c.fitted_from {
-        CreepFitSource::Levels => "levels",
-        CreepFitSource::Areas => "taxels (fitted from areas)",
-    };
     let mut text = format!(
         "{}: made {}
 sensor: {}x{} taxels at {} µm, firmware {}.{}, boot {}
@@ -281,19 +276,26 @@ threshold {} ({})",
         s.firmware[1],
         s.boot_count,
         t.level,
-        method_name(t.method)
+        t.method.name()
     );
     if let Some([a, b]) = t.plateau {
         text += &format!(", plateau {a}..={b}");
     }
-    text += &format!(
-        "\ncreep: c = {:.4}, τ = {:.3} s, residual {:.3} {unit}, hold {:.0} s, {} per-taxel coefficients\n",
-        c.coefficient,
-        c.time_constant_s,
-        c.residual_rms,
-        c.hold_s,
-        c.taxels.len()
-    );
+    text += &match &calibration.creep {
+        Some(c) => format!(
+            "\ncreep: c = {:.4}, τ = {:.3} s, residual {:.3} {}, hold {:.0} s, {} per-taxel coefficients\n",
+            c.coefficient,
+            c.time_constant_s,
+            c.residual_rms,
+            match c.fitted_from {
+                CreepFitSource::Levels => "levels",
+                CreepFitSource::Areas => "taxels (fitted from areas)",
+            },
+            c.hold_s,
+            c.taxels.len()
+        ),
+        None => "\ncreep: none (no law fitted: no compensation)\n".to_string(),
+    };
     emit(&text)
 }
 
@@ -425,7 +427,7 @@ fn threshold(args: &ThresholdArgs) -> anyhow::Result<()> {
     let text = format!(
         "threshold {} ({})\n{}",
         section.level,
-        method_name(section.method),
+        section.method.name(),
         section.plateau.map_or(String::new(), |[a, b]| format!(
             "plateau: levels {a}..={b}\n"
         ))
@@ -468,7 +470,9 @@ fn creep(args: &CreepArgs) -> anyhow::Result<()> {
     );
     report.insert("creep".into(), serde_json::to_value(&section)?);
     report.insert("growth_over_hold".into(), growth.into());
-    finish(common, &hello, report, &text, |c| c.creep = section.clone())
+    finish(common, &hello, report, &text, |c| {
+        c.creep = Some(section.clone())
+    })
 }
 
 /// The longest hold test (s): two hours, eight times the thesis's 15 minutes.
@@ -590,14 +594,6 @@ fn settings(rate_hz: u16, mode: FrameMode) -> ScanSettings {
     }
 }
 
-fn method_name(method: ThresholdMethod) -> &'static str {
-    match method {
-        ThresholdMethod::Fixed => "fixed",
-        ThresholdMethod::Otsu => "Otsu's level on raw frames",
-        ThresholdMethod::Sweep => "threshold sweep plateau",
-    }
-}
-
 /// Refuse an existing --out without --force before any work is done.
 fn check_out(common: &CommonArgs) -> anyhow::Result<()> {
     if let Some(path) = &common.out
@@ -634,11 +630,14 @@ fn finish(
     report.insert("sensor".into(), common.sensor.clone().into());
     report.insert("identity".into(), serde_json::to_value(identity)?);
     if let Some(path) = &common.out {
-        let (mut calibration, merged) = existing(path, &identity)?;
+        let (mut calibration, merged) = calibration_to_update(path, &identity)
+            .context("--out: cannot merge into it (remove it, or choose another file)")?;
         calibration.sensor = identity;
         calibration.created = now_rfc3339();
         set(&mut calibration);
-        write_atomically(path, &calibration.to_toml()?)?;
+        calibration
+            .write_atomically(path, false)
+            .with_context(|| format!("--out {}", path.display()))?;
         let verb = if merged { "merged into" } else { "written to" };
         text += &format!("calibration {verb} {}\n", path.display());
         report.insert(
@@ -651,31 +650,6 @@ fn finish(
     } else {
         emit(&text)
     }
-}
-
-/// The calibration already in `path` to merge into (`true`), or a fresh one.
-fn existing(path: &Path, identity: &SensorIdentity) -> anyhow::Result<(Calibration, bool)> {
-    if !path.exists() {
-        return Ok((Calibration::default(), false));
-    }
-    let old =
-        load(path).context("--out: cannot merge into it (remove it, or choose another file)")?;
-    if old.sensor.same_device(identity) {
-        Ok((old, true))
-    } else {
-        // another device's calibration says nothing about this one: start afresh
-        Ok((Calibration::default(), false))
-    }
-}
-
-/// Write via a temporary file and a rename, so a failed write leaves the old file whole.
-fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, text).with_context(|| format!("--out {}: cannot write", tmp.display()))?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("--out {}: cannot replace it", path.display()))
 }
 
 /// The system time now as RFC 3339 UTC (a clock before 1970 reads as the epoch).

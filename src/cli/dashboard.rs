@@ -1,14 +1,16 @@
 //! `reorient` with no subcommand (or `reorient dashboard`): the terminal dashboard on the
 //! simulated in-grasp peg performing a reorientation.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow};
 use clap::Args;
 use reorient::runtime::live::{AfterStop, Pace, spawn};
 use reorient::runtime::lockstep::PegSim;
-use reorient::runtime::scenario::Scenario;
-use reorient::tactile::calibration::Calibration;
+use reorient::runtime::scenario::{Scenario, Sensing};
+use reorient::tactile::calibration::{
+    Calibration, SensorIdentity, default_calibration_path, load_calibration,
+};
 use reorient::tui::demo::{Demo, dashboard_scenario};
 use reorient::tui::reach_shading::{ReachSettings, ReachShading};
 use reorient::tui::{App, DashboardError, keys, run_live};
@@ -46,9 +48,22 @@ pub struct DashboardArgs {
     /// Seed of the simulated array's gain spread and read noise, and of the target.
     #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub seed: u64,
-    /// The calibration file the calibration view's `w` writes.
-    #[arg(long, default_value = "calibration.toml")]
-    pub calibration: String,
+    /// The calibration in force (docs/calibration.md): its threshold is the scanner's from
+    /// the start. Default: $XDG_CONFIG_HOME/reorient/calibration.toml (or ~/.config/…) if
+    /// it exists, as for run and scan; a file named here must exist.
+    #[arg(long, value_name = "FILE")]
+    pub calibration: Option<PathBuf>,
+    /// Where the calibration view's `w` writes the calibration (the sensor's identity from
+    /// its Hello, the threshold in force, and the creep law if a hold test was fitted).
+    /// Default: the file of the calibration in force, else the default location above.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Let `w` replace a calibration file already at the --out path, as `reorient
+    /// calibrate --force` does: merged when it is this kind of sensor's (its creep law
+    /// kept unless one was fitted), replaced when another's; a file there that is not a
+    /// readable calibration is never replaced.
+    #[arg(long)]
+    pub force: bool,
     /// The first target X,Y,DEG (pad frame, mm, degrees); default one drawn by --seed
     /// (rotation within ±30°, the centre within 5 mm; no filter).
     #[arg(long, allow_hyphen_values = true)]
@@ -73,7 +88,9 @@ impl Default for DashboardArgs {
         Self {
             speed: 1.0,
             seed: 0,
-            calibration: "calibration.toml".into(),
+            calibration: None,
+            out: None,
+            force: false,
             target: None,
             once: false,
             strategy: None,
@@ -114,10 +131,19 @@ pub fn run(args: DashboardArgs) -> Result<()> {
             args.speed
         ));
     }
+    let calibration = load_calibration(args.calibration.as_deref())?;
     require_terminal()?;
     // The seeded target is drawn with no search (plan::targets), so it is at once.
     let seed = args.seed;
     let mut config = dashboard_scenario(seed).context("no target for the dashboard")?;
+    if let Some((c, _)) = &calibration {
+        config.threshold = c.threshold.level;
+    }
+    let out = calibration_out(
+        args.out.as_deref(),
+        calibration.as_ref().map(|(_, p)| p.as_path()),
+        args.force,
+    );
     if let Some(strategy) = args.strategy {
         config.reorient.strategy = strategy.into();
     }
@@ -134,12 +160,43 @@ pub fn run(args: DashboardArgs) -> Result<()> {
     open_with(
         config,
         args.speed,
-        args.calibration,
+        out,
         args.record_dir,
-        None,
+        calibration.as_ref().map(|(c, _)| c),
         &args.live,
         demo,
     )
+}
+
+/// Where the calibration view's `w` writes, and whether it may replace a file there.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CalibrationOut {
+    pub path: String,
+    pub force: bool,
+    /// The path is the default location, whose directory `w` may make.
+    pub default_location: bool,
+}
+
+/// Where `w` writes: `explicit` if given, else the file the calibration in force came
+/// from, else the default location ([`default_calibration_path`]), else
+/// `calibration.toml` here (neither `XDG_CONFIG_HOME` nor `HOME` set); `force` as given.
+pub fn calibration_out(
+    explicit: Option<&Path>,
+    loaded: Option<&Path>,
+    force: bool,
+) -> CalibrationOut {
+    let named = explicit.or(loaded).map(Path::to_path_buf);
+    let default_location = named.is_none();
+    let config_home = std::env::var_os("XDG_CONFIG_HOME").map(PathBuf::from);
+    let home = std::env::var_os("HOME").map(PathBuf::from);
+    let path = named
+        .or_else(|| default_calibration_path(config_home.as_deref(), home.as_deref()))
+        .unwrap_or_else(|| PathBuf::from("calibration.toml"));
+    CalibrationOut {
+        path: path.display().to_string(),
+        force,
+        default_location,
+    }
 }
 
 /// Open the dashboard on the simulated peg run `config` (streamed with raw levels, which
@@ -150,7 +207,7 @@ pub fn run(args: DashboardArgs) -> Result<()> {
 pub fn open(
     config: Scenario,
     speed: f64,
-    calibration_path: String,
+    calibration_out: CalibrationOut,
     record_dir: PathBuf,
     calibration: Option<&Calibration>,
     live: &LiveArgs,
@@ -159,7 +216,7 @@ pub fn open(
     open_with(
         config,
         speed,
-        calibration_path,
+        calibration_out,
         record_dir,
         calibration,
         live,
@@ -171,13 +228,14 @@ pub fn open(
 fn open_with(
     mut config: Scenario,
     speed: f64,
-    calibration_path: String,
+    calibration_out: CalibrationOut,
     record_dir: PathBuf,
     calibration: Option<&Calibration>,
     live: &LiveArgs,
     demo: Demo,
 ) -> Result<()> {
     config.frame_mode = FrameMode::Raw;
+    let sensing = config.sensing.clone();
     let metadata = run_metadata(&config, calibration)?;
     let reach = ReachSettings::of(&config.reorient, &config.peg);
     let mut sim = PegSim::new(config).context("cannot start the simulation")?;
@@ -200,7 +258,13 @@ fn open_with(
             })
             .context("cannot start the live commands' thread")?;
     }
-    let mut app = App::live(true, calibration_path);
+    let mut app = App::live(true, calibration_out.path);
+    app.calibration_force = calibration_out.force;
+    app.calibration_make_dir = calibration_out.default_location;
+    // The identity `w` writes: the Hello of the simulated sensor the loop reads.
+    if let Sensing::Tactile(sim) = &sensing {
+        app.calibration.sensor = Some(SensorIdentity::from_hello(&sim.hello()));
+    }
     app.demo = demo;
     app.reach = Some(ReachShading::new(reach));
     let toggle = dashboard_toggle(record_dir, metadata, tap);

@@ -250,9 +250,14 @@ fn backends(args: &RunArgs, seed: u64) -> anyhow::Result<(Backends, Sensing)> {
     }
 }
 
-/// The peg scenario's settings, its backends, the calibration in force, and the seed that
-/// drew the target when none was given.
-type PegSetup = (Scenario, Backends, Option<Calibration>, Option<u64>);
+/// The peg scenario's settings, its backends, the calibration in force with its file, and
+/// the seed that drew the target when none was given.
+type PegSetup = (
+    Scenario,
+    Backends,
+    Option<(Calibration, PathBuf)>,
+    Option<u64>,
+);
 
 fn peg_config(args: &RunArgs) -> anyhow::Result<PegSetup> {
     // The flags' values first: a bad one is refused before the seeded target is planned.
@@ -332,14 +337,15 @@ fn peg_config(args: &RunArgs) -> anyhow::Result<PegSetup> {
     if let Some(gains) = fixed_gains {
         config.reorient.gains = GainDesign::Fixed(gains);
     }
-    Ok((config, backends, calibration.map(|(c, _)| c), target_seed))
+    Ok((config, backends, calibration, target_seed))
 }
 
 fn run_peg(args: &RunArgs) -> anyhow::Result<bool> {
     if !args.headless {
         super::dashboard::require_terminal()?;
     }
-    let (config, backends, calibration, target_seed) = peg_config(args)?;
+    let (config, backends, calibration_file, target_seed) = peg_config(args)?;
+    let calibration = calibration_file.as_ref().map(|(c, _)| c.clone());
     if !args.headless {
         if backends != Backends::Lockstep || config.sensing == Sensing::Ideal {
             bail!(
@@ -350,7 +356,11 @@ fn run_peg(args: &RunArgs) -> anyhow::Result<bool> {
         super::dashboard::open(
             config,
             args.speed.unwrap_or(1.0),
-            "calibration.toml".into(),
+            super::dashboard::calibration_out(
+                None,
+                calibration_file.as_ref().map(|(_, p)| p.as_path()),
+                false,
+            ),
             PathBuf::from("."),
             calibration.as_ref(),
             &args.live,

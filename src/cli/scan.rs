@@ -167,17 +167,16 @@ pub fn run(args: ScanArgs) -> anyhow::Result<()> {
         .unwrap_or(DEFAULT_THRESHOLD);
     if let Some((c, path)) = &calibration {
         eprintln!(
-            "calibration {}: threshold {} ({:?}){}",
+            "calibration {}: threshold {} ({}){}",
             path.display(),
             c.threshold.level,
-            c.threshold.method,
-            if c.has_creep() {
-                format!(
+            c.threshold.method.name(),
+            match c.creep.as_ref().filter(|_| c.has_creep()) {
+                Some(creep) => format!(
                     ", creep c = {} τ = {} s",
-                    c.creep.coefficient, c.creep.time_constant_s
-                )
-            } else {
-                String::new()
+                    creep.coefficient, creep.time_constant_s
+                ),
+                None => String::new(),
             }
         );
     }
@@ -192,7 +191,7 @@ pub fn run(args: ScanArgs) -> anyhow::Result<()> {
     let mut compensation = calibration
         .as_ref()
         .filter(|(c, _)| c.has_creep())
-        .map(|(c, _)| FrameCompensation::new(c, threshold));
+        .and_then(|(c, _)| FrameCompensation::new(c, threshold));
     let scanner = build_scanner(&spec, options)?;
     let run = spawn(
         scanner,
@@ -278,12 +277,13 @@ struct FrameCompensation {
 }
 
 impl FrameCompensation {
-    fn new(calibration: &Calibration, threshold: u8) -> Self {
-        Self {
+    /// `None` for a calibration with no creep law.
+    fn new(calibration: &Calibration, threshold: u8) -> Option<Self> {
+        Some(Self {
             compensator: None,
-            calibration: calibration.creep.clone(),
+            calibration: calibration.creep.clone()?,
             threshold,
-        }
+        })
     }
 
     fn apply(&mut self, frame: &Frame) -> Frame {
@@ -305,12 +305,12 @@ impl FrameCompensation {
 /// A warning on stderr when the calibration was made on another kind of device.
 fn warn_if_other_device(calibration: &Calibration, path: &Path, hello: &Hello) {
     let identity = SensorIdentity::from_hello(hello);
-    if !calibration.is_for(&identity) {
+    if let Some(differences) = calibration.sensor.mismatch(&identity) {
         eprintln!(
-            "warning: calibration {} is for {:?}, the sensor is {:?}",
+            "warning: calibration {} was made on another kind of sensor ({differences}); \
+             its threshold and creep law may not fit this one: calibrate this sensor \
+             (reorient calibrate) or pass --calibration",
             path.display(),
-            calibration.sensor,
-            identity
         );
     }
 }

@@ -14,7 +14,7 @@ use crate::control::Gains;
 use crate::geometry::Pose;
 use crate::plan::Strategy;
 use crate::plan::reach::ReachMap;
-use crate::tactile::calibration::Calibration;
+use crate::tactile::calibration::{Calibration, calibration_to_update};
 use crate::telemetry::records::pose_of_array;
 use crate::telemetry::{LoopCommand, Telemetry};
 
@@ -98,8 +98,12 @@ pub struct App {
     pub replay: Option<Replay>,
     /// Telemetry records this dashboard lost by falling behind.
     pub telemetry_dropped: u64,
-    /// The calibration file `w` writes.
+    /// The calibration file `w` writes (`--out`).
     pub calibration_path: String,
+    /// `--force`: `w` may replace a calibration file already there.
+    pub calibration_force: bool,
+    /// The path is the default location: `w` makes its directory if it is missing.
+    pub calibration_make_dir: bool,
     /// Colours are off (NO_COLOR): the images and overlays are drawn as glyphs.
     pub plain: bool,
     /// The continuous demonstration ([`super::demo`]).
@@ -130,6 +134,8 @@ impl App {
             replay: None,
             telemetry_dropped: 0,
             calibration_path: calibration_path.into(),
+            calibration_force: false,
+            calibration_make_dir: false,
             plain: super::heatmap::colours_off(),
             demo: super::demo::Demo::default(),
             reach: None,
@@ -184,6 +190,7 @@ impl App {
         let Some(action) = action_for(self.view.keys(), &key) else {
             return Vec::new();
         };
+
         if self.help && !matches!(action, Action::Help | Action::Close | Action::Quit) {
             self.help = false;
         }
@@ -197,6 +204,9 @@ impl App {
 
     /// Send `command` to the loop, acknowledged in the message area.
     pub(super) fn ask(&mut self, command: LoopCommand) -> Vec<Effect> {
+        if matches!(command, LoopCommand::SetTarget(_)) {
+            self.demo.targets_sent += 1;
+        }
         self.notices.sent(&command);
         vec![Effect::Send(command)]
     }
@@ -378,14 +388,7 @@ impl App {
             },
             Action::HoldTest => return self.hold_test(),
             Action::Compensation => return self.toggle_compensation(),
-            Action::SaveCalibration => {
-                let unix_s = std::time::SystemTime::now()
-                    .duration_since(std::time::UNIX_EPOCH)
-                    .map_or(0, |d| d.as_secs());
-                return vec![Effect::SaveCalibration(
-                    self.calibration.calibration(unix_s),
-                )];
-            }
+            Action::SaveCalibration => return self.save_calibration(),
             Action::PlayPause => {
                 if let Some(r) = &mut self.replay {
                     r.playing = !r.playing;
@@ -397,6 +400,60 @@ impl App {
             Action::Rewind => self.replay.iter_mut().for_each(Replay::rewind),
         }
         Vec::new()
+    }
+
+    /// `w`: the calibration to write, or a refusal with the reason, under the `--out`
+    /// rules of `reorient calibrate`: a file already at the path is replaced only with
+    /// `--force` (then merged when it is this kind of sensor's: its creep law is kept
+    /// unless one was fitted now), and a file there that is not a readable calibration is
+    /// left untouched.
+    fn save_calibration(&mut self) -> Vec<Effect> {
+        let unix_s = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs());
+        let new = match self.calibration.calibration(unix_s) {
+            Ok(c) => c,
+            Err(why) => {
+                self.say(Tone::Refused, format!("calibration not written: {why}"));
+                return Vec::new();
+            }
+        };
+        let path = std::path::Path::new(&self.calibration_path);
+        if path.exists() && !self.calibration_force {
+            let held = std::fs::read_to_string(path)
+                .map_err(|e| e.to_string())
+                .and_then(|text| Calibration::from_toml(&text).map_err(|e| e.to_string()))
+                .map_or_else(
+                    |why| format!("not a readable calibration: {why}"),
+                    |old| old.summary(),
+                );
+            self.say(
+                Tone::Refused,
+                format!(
+                    "calibration not written: {} exists ({held}); start the dashboard with \
+                     --force to replace it, or --out another file",
+                    self.calibration_path
+                ),
+            );
+            return Vec::new();
+        }
+        let (mut calibration, _merged) = match calibration_to_update(path, &new.sensor) {
+            Ok(found) => found,
+            Err(why) => {
+                self.say(
+                    Tone::Refused,
+                    format!("calibration not written: {why}; the file is left untouched"),
+                );
+                return Vec::new();
+            }
+        };
+        calibration.created = new.created;
+        calibration.sensor = new.sensor;
+        calibration.threshold = new.threshold;
+        if new.creep.is_some() {
+            calibration.creep = new.creep;
+        }
+        vec![Effect::SaveCalibration(calibration)]
     }
 
     /// `R`: clear an emergency stop — only when one is in force.

@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use crossbeam_channel::{Receiver, TryRecvError, bounded};
 
-use crate::tactile::calibration::file::{CreepCalibration, CreepFitSource, ThresholdCalibration};
+use crate::tactile::calibration::file::{CreepCalibration, SensorIdentity, ThresholdCalibration};
 use crate::tactile::calibration::onset::DEFAULT_TOUCHED_LEVEL;
 use crate::tactile::calibration::threshold::otsu_threshold;
 use crate::tactile::calibration::{
@@ -74,6 +74,9 @@ pub struct CalibrationState {
     /// The fit of the last hold test while it runs.
     pub fitting: Option<Fitting>,
     pub compensating: bool,
+    /// The sensor's identity, from its Hello (the simulated sensor has one too): what the
+    /// file says it was made on. `None` until the sensor has said Hello.
+    pub sensor: Option<SensorIdentity>,
     /// The last save's outcome.
     pub saved: Option<Result<String, String>>,
 }
@@ -196,22 +199,17 @@ impl CalibrationState {
         self.fit.as_ref().and_then(|f| f.as_ref().ok())
     }
 
-    /// The calibration to save: the threshold in force (how it was chosen) and the creep
-    /// fit (none: no compensation), dated `unix_s`.
-    pub fn calibration(&self, unix_s: u64) -> Calibration {
-        let creep = match self.fitted() {
-            Some(fit) => CreepCalibration {
-                coefficient: fit.law.coefficient,
-                time_constant_s: fit.law.time_constant_s,
-                fitted_from: CreepFitSource::Levels,
-                residual_rms: fit.residual_rms,
-                hold_s: fit.span_s,
-                taxels: Vec::new(),
-            },
-            None => CreepCalibration::default(),
-        };
-        Calibration {
+    /// The calibration to save, dated `unix_s`: the sensor's identity from its Hello, the
+    /// threshold in force (how it was chosen), and the creep law only if a hold test was
+    /// fitted this session (else no creep section: no compensation). Refused before the
+    /// sensor has said Hello: a file must name the device it was made on.
+    pub fn calibration(&self, unix_s: u64) -> Result<Calibration, String> {
+        let sensor = self
+            .sensor
+            .ok_or("the sensor has not said Hello yet: its identity is unknown")?;
+        Ok(Calibration {
             created: rfc3339_utc(unix_s),
+            sensor,
             threshold: ThresholdCalibration {
                 level: self
                     .threshold
@@ -223,8 +221,7 @@ impl CalibrationState {
                 },
                 plateau: None,
             },
-            creep,
-            ..Calibration::default()
-        }
+            creep: self.fitted().map(CreepCalibration::from_fit),
+        })
     }
 }

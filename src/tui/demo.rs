@@ -49,14 +49,16 @@ pub struct Countdown {
     pub ends_s: f64,
 }
 
-/// How the reorientations of this session ended, counted once per stop record.
+/// How the reorientations of this session ended, each counted once: an emergency stop is
+/// not an end (its reset resumes the run), and the stop a run gives again after that reset
+/// is the same run's.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Tally {
     pub reached: u32,
     /// Stopped where the estimate put the peg at the target, the truth outside it.
     pub missed: u32,
     pub no_plan: u32,
-    /// Every other stop (lost contact, a time limit, a device, the emergency stop...).
+    /// Every other end (lost contact, a time limit, a device...).
     pub other: u32,
     /// Demonstration targets sent.
     pub sent: u32,
@@ -93,9 +95,14 @@ pub struct Demo {
     pub tally: Tally,
     /// Each run's end in words, e.g. "target reached in 3.2 s — 0.82 mm, 0.85° off".
     pub log: Vec<String>,
-    /// The stop records counted ([`crate::tui::picture::LoopPicture::stops`]): each
-    /// counts, and counts down, once.
+    /// The stop records seen ([`crate::tui::picture::LoopPicture::stops`]): each counts
+    /// down once.
     counted_stops: u64,
+    /// Targets the dashboard has sent (`t`, Enter, `n`, the countdown): with the plan's
+    /// target, what tells one run from the next.
+    pub targets_sent: u32,
+    /// The run whose end the tally holds last: (the plan's target, `targets_sent`).
+    counted_run: Option<(Option<[f64; 3]>, u32)>,
     /// The wall clock at the last tick (s), to hold the countdown while the user types.
     last_clock_s: f64,
 }
@@ -114,6 +121,8 @@ impl Demo {
             tally: Tally::default(),
             log: Vec::new(),
             counted_stops: 0,
+            targets_sent: 0,
+            counted_run: None,
             last_clock_s: 0.0,
         }
     }
@@ -162,13 +171,20 @@ impl App {
         let mut changed = false;
         if self.demo.counted_stops != self.picture.stops {
             self.demo.counted_stops = self.picture.stops;
-            self.demo.tally.count(&stop.reason);
-            let took = self
-                .picture
-                .run_started
-                .map(|began| stop.t - began)
-                .filter(|d| *d >= 0.0);
-            self.demo.log.push(what_happened(&stop.reason, took));
+            let run = (
+                self.picture.plan.as_ref().map(|p| p.target),
+                self.demo.targets_sent,
+            );
+            if stop.reason != StopReason::EmergencyStop && self.demo.counted_run != Some(run) {
+                self.demo.counted_run = Some(run);
+                self.demo.tally.count(&stop.reason);
+                let took = self
+                    .picture
+                    .run_started
+                    .map(|began| stop.t - began)
+                    .filter(|d| *d >= 0.0);
+                self.demo.log.push(what_happened(&stop.reason, took));
+            }
             self.demo.counting =
                 (self.demo.continuous && goes_on_after(&stop.reason)).then_some(Countdown {
                     stop_t: stop.t,
@@ -352,6 +368,30 @@ mod tests {
         assert!(app.demo_tick(10.0).1.is_empty());
         assert!(app.next_demo_target().is_empty());
         assert!(app.notices.text().unwrap().contains("R resets it"));
+    }
+
+    #[test]
+    fn a_run_stopped_again_after_an_emergency_stop_reset_counts_once() {
+        let mut app = stopped_app(true, reached());
+        app.demo_tick(0.0);
+        assert_eq!(app.demo.tally.reached, 1);
+        // e over the reached target, then R: the loop gives the same run's stop again.
+        for (t, reason) in [(3.5, StopReason::EmergencyStop), (4.0, reached())] {
+            app.apply(Telemetry::Stopped(StoppedRecord { t, reason }));
+            app.demo_tick(t);
+        }
+        assert_eq!(app.demo.tally.reached, 1, "{:?}", app.demo.tally);
+        assert_eq!(app.demo.tally.ended(), 1, "the emergency stop is no end");
+        assert_eq!(app.demo.log.len(), 1);
+        // The countdown runs again after the re-stop, and the next target is a new run.
+        assert!(app.demo.counting.is_some());
+        assert_eq!(app.demo_tick(20.0).1.len(), 1);
+        app.apply(Telemetry::Stopped(StoppedRecord {
+            t: 9.0,
+            reason: reached(),
+        }));
+        app.demo_tick(21.0);
+        assert_eq!(app.demo.tally.reached, 2);
     }
 
     #[test]

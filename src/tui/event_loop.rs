@@ -295,12 +295,13 @@ fn carry_out(
             Effect::SaveCalibration(calibration) => {
                 let path = app.calibration_path.clone();
                 let result = calibration
-                    .to_toml()
-                    .map_err(|e| e.to_string())
-                    .and_then(|text| {
-                        std::fs::write(&path, text).map_err(|e| format!("{path}: {e}"))
-                    })
-                    .map(|()| path);
+                    .write_atomically(std::path::Path::new(&path), app.calibration_make_dir)
+                    .map(|()| format!("{path}: {}", calibration.summary()))
+                    .map_err(|e| e.to_string());
+                match &result {
+                    Ok(what) => app.say(Tone::Done, format!("calibration written to {what}")),
+                    Err(why) => app.say(Tone::Refused, format!("calibration not written: {why}")),
+                }
                 app.calibration.saved = Some(result);
             }
             Effect::Quit => return true,

@@ -431,6 +431,7 @@ fn rows(dir: &Path) -> Vec<(Vec<String>, String)> {
         "replay {} --headless --reprocess --json",
         "run --headless --config {}",
         "run --headless --calibration {}",
+        "dashboard --calibration {}",
         "scan --frames 5 --calibration {}",
         "scan --frames 5 --sensor replay:{}",
         "calibrate threshold --method otsu --sensor replay:{}",

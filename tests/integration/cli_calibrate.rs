@@ -66,7 +66,7 @@ fn creep_then_sweep_write_and_merge_one_calibration() {
     let [from, to] = calibration.threshold.plateau.unwrap();
     assert!(from <= calibration.threshold.level && calibration.threshold.level <= to);
     // the creep section survived the merge
-    assert_eq!(calibration.creep.coefficient, c);
+    assert_eq!(calibration.creep.map(|k| k.coefficient), Some(c));
     assert_eq!(
         (calibration.sensor.rows, calibration.sensor.pitch_um),
         (44, 1270)

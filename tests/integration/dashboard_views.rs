@@ -16,6 +16,8 @@ use reorient::plan::Strategy;
 use reorient::runtime::lockstep::PegSim;
 use reorient::runtime::scenario::{Scenario, Sensing};
 use reorient::scan::sim::SimConfig;
+use reorient::tactile::calibration::file::CreepCalibration;
+use reorient::tactile::calibration::{Calibration, SensorIdentity};
 use reorient::telemetry::records::{FrameRecord, LineRecord, PoseSummary};
 use reorient::telemetry::{LoopCommand, Telemetry};
 use reorient::tui::heatmap::{
@@ -184,13 +186,83 @@ fn a_hold_test_fits_the_creep_and_compensation_shrinks_the_patch_back() {
     }
     assert!(area(&app) > compensated);
     // w: the calibration file holds the fitted law.
+    let dir = tempfile::tempdir().unwrap();
+    app.calibration_path = dir.path().join("c.toml").display().to_string();
+    app.calibration.sensor = Some(SensorIdentity::from_hello(&SimConfig::seeded(3).hello()));
     let [Effect::SaveCalibration(cal)] = &app.handle_key(key(KeyCode::Char('w')))[..] else {
         panic!("no save");
     };
-    let back =
-        reorient::tactile::calibration::Calibration::from_toml(&cal.to_toml().unwrap()).unwrap();
-    assert_eq!(back.creep.coefficient, fit.law.coefficient);
+    let back = Calibration::from_toml(&cal.to_toml().unwrap()).unwrap();
+    assert_eq!(back.creep.map(|c| c.coefficient), Some(fit.law.coefficient));
     assert_eq!(back.threshold.level, 27);
+}
+
+/// The notice shown now.
+fn notice(app: &App) -> String {
+    app.notices.text().unwrap_or_default().to_string()
+}
+
+#[test]
+fn w_writes_the_sensors_hello_and_no_creep_without_a_fit_and_replaces_only_with_force() {
+    let mut app = fed(run(&mut sim(), 5));
+    app.view = View::Calibration;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("reorient/calibration.toml");
+    app.calibration_path = path.display().to_string();
+    // Before the sensor's Hello there is no identity to write: refused with the reason.
+    assert!(app.handle_key(key(KeyCode::Char('w'))).is_empty());
+    assert!(
+        notice(&app).contains("has not said Hello"),
+        "{}",
+        notice(&app)
+    );
+    // The simulated sensor's Hello: firmware 1.0, boot 1 (the sensor crate's firmware).
+    let hello = SimConfig::seeded(3).hello();
+    app.calibration.sensor = Some(SensorIdentity::from_hello(&hello));
+    let [Effect::SaveCalibration(cal)] = &app.handle_key(key(KeyCode::Char('w')))[..] else {
+        panic!("no save: {}", notice(&app));
+    };
+    assert_eq!(cal.sensor.firmware, [1, 0]);
+    assert_eq!(cal.sensor.boot_count, 1);
+    assert_eq!(
+        (cal.sensor.rows, cal.sensor.cols, cal.sensor.pitch_um),
+        (44, 44, 1270)
+    );
+    assert_eq!(cal.threshold.level, 27, "the threshold in force");
+    assert_eq!(cal.creep, None, "no hold test was fitted: no creep section");
+    let text = cal.to_toml().unwrap();
+    assert!(!text.contains("[creep]"), "{text}");
+    // What the event loop does with the effect (the default location: its directory made).
+    cal.write_atomically(&path, true).unwrap();
+    // The file is there now: without --force, w says what it holds and writes nothing.
+    assert!(app.handle_key(key(KeyCode::Char('w'))).is_empty());
+    let refused = notice(&app);
+    assert!(
+        refused.contains(
+            "exists (threshold 27 (fixed), no creep law; sensor 44×44 taxels at 1270 µm, \
+             firmware 1.0, boot 1"
+        ) && refused.contains("--force"),
+        "{refused}"
+    );
+    // With --force, merged into the same sensor's file: its creep law is kept.
+    app.calibration_force = true;
+    let mut with_law = cal.clone();
+    with_law.creep = Some(CreepCalibration {
+        coefficient: 2.0,
+        ..CreepCalibration::default()
+    });
+    with_law.threshold.level = 60;
+    with_law.write_atomically(&path, false).unwrap();
+    let [Effect::SaveCalibration(merged)] = &app.handle_key(key(KeyCode::Char('w')))[..] else {
+        panic!("no save with --force: {}", notice(&app));
+    };
+    assert_eq!(merged.threshold.level, 27);
+    assert_eq!(merged.creep.as_ref().map(|c| c.coefficient), Some(2.0));
+    // A corrupt file is left untouched, even with --force.
+    std::fs::write(&path, "threshold = ???").unwrap();
+    assert!(app.handle_key(key(KeyCode::Char('w'))).is_empty());
+    assert!(notice(&app).contains("left untouched"), "{}", notice(&app));
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), "threshold = ???");
 }
 
 #[test]

@@ -17,7 +17,7 @@
 //! method = "sweep"                    # fixed | otsu | sweep
 //! plateau = [20, 34]                  # sweep only: the plateau's first and last level
 //!
-//! [creep]                             # appendix 2.2's log-time law, fitted
+//! [creep]                             # appendix 2.2's log-time law, only from a fit
 //! coefficient = 3.8                   # c
 //! time_constant_s = 10.0              # τ
 //! fitted_from = "levels"              # levels | areas (comparator only)
@@ -45,6 +45,10 @@ pub enum CalibrationFileError {
     },
     #[error("cannot write the calibration as TOML: {0}")]
     Write(String),
+    /// The file could not be written (the message of the I/O error, so the type stays
+    /// comparable).
+    #[error("{path}: cannot write it: {error}")]
+    Save { path: String, error: String },
 }
 
 /// The device a calibration belongs to (its Hello, docs/protocol.md).
@@ -92,6 +96,47 @@ impl SensorIdentity {
     pub fn same_device(&self, other: &SensorIdentity) -> bool {
         (self.firmware, self.rows, self.cols, self.pitch_um)
             == (other.firmware, other.rows, other.cols, other.pitch_um)
+    }
+
+    /// What differs between the device a calibration was made on (`self`) and the
+    /// connected `device`, in words ("firmware 0.0 there, 1.0 here"); `None` for the same
+    /// kind of device.
+    pub fn mismatch(&self, device: &SensorIdentity) -> Option<String> {
+        let mut differences = Vec::new();
+        if self.firmware != device.firmware {
+            differences.push(format!(
+                "firmware {}.{} there, {}.{} here",
+                self.firmware[0], self.firmware[1], device.firmware[0], device.firmware[1]
+            ));
+        }
+        if (self.rows, self.cols) != (device.rows, device.cols) {
+            differences.push(format!(
+                "a {}×{} array there, {}×{} here",
+                self.rows, self.cols, device.rows, device.cols
+            ));
+        }
+        if self.pitch_um != device.pitch_um {
+            differences.push(format!(
+                "a {} µm pitch there, {} µm here",
+                self.pitch_um, device.pitch_um
+            ));
+        }
+        (!differences.is_empty()).then(|| differences.join("; "))
+    }
+}
+
+impl std::fmt::Display for SensorIdentity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}×{} taxels at {} µm, firmware {}.{}, boot {}",
+            self.rows,
+            self.cols,
+            self.pitch_um,
+            self.firmware[0],
+            self.firmware[1],
+            self.boot_count
+        )
     }
 }
 
@@ -213,8 +258,9 @@ pub struct Calibration {
     pub sensor: SensorIdentity,
     /// Default: level 27, fixed.
     pub threshold: ThresholdCalibration,
-    /// Default: no creep compensation.
-    pub creep: CreepCalibration,
+    /// The fitted creep law; absent (no section) when none was fitted: no compensation.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub creep: Option<CreepCalibration>,
 }
 
 impl Calibration {
@@ -232,9 +278,76 @@ impl Calibration {
         toml::to_string(self).map_err(|e| CalibrationFileError::Write(e.to_string()))
     }
 
+    /// Write the file via a temporary file and a rename, so that a failed write leaves
+    /// the old file whole. `make_dir`: make a missing directory first (for the default
+    /// location under `$XDG_CONFIG_HOME`, which may not exist yet; a path the user named
+    /// in a missing directory is refused instead).
+    pub fn write_atomically(
+        &self,
+        path: &std::path::Path,
+        make_dir: bool,
+    ) -> Result<(), CalibrationFileError> {
+        let text = self.to_toml()?;
+        let failed = |p: &std::path::Path, e: std::io::Error| CalibrationFileError::Save {
+            path: p.display().to_string(),
+            error: e.to_string(),
+        };
+        if let Some(dir) = path
+            .parent()
+            .filter(|d| make_dir && !d.as_os_str().is_empty())
+        {
+            std::fs::create_dir_all(dir).map_err(|e| failed(dir, e))?;
+        }
+        let mut tmp = path.as_os_str().to_owned();
+        tmp.push(".tmp");
+        let tmp = std::path::PathBuf::from(tmp);
+        std::fs::write(&tmp, text).map_err(|e| failed(&tmp, e))?;
+        std::fs::rename(&tmp, path).map_err(|e| failed(path, e))
+    }
+
+    /// One line for people: the threshold, the creep law or none, the sensor and the date.
+    pub fn summary(&self) -> String {
+        let creep = match &self.creep {
+            Some(c) => format!(
+                "creep c = {:.3}, τ = {:.2} s",
+                c.coefficient, c.time_constant_s
+            ),
+            None => "no creep law".to_string(),
+        };
+        let created = if self.created.is_empty() {
+            "undated"
+        } else {
+            &self.created
+        };
+        format!(
+            "threshold {} ({}), {creep}; sensor {}; made {created}",
+            self.threshold.level,
+            self.threshold.method.name(),
+            self.sensor
+        )
+    }
+
     /// Refuse values the rest of the system cannot use.
     pub fn validate(&self) -> Result<(), CalibrationFileError> {
-        let c = &self.creep;
+        if let Some(c) = &self.creep {
+            Self::validate_creep(c, &self.sensor)?;
+        }
+        if let Some([a, b]) = self.threshold.plateau
+            && a > b
+        {
+            return Err(CalibrationFileError::Value {
+                field: "threshold.plateau",
+                value: format!("[{a}, {b}]"),
+                rule: "first level ≤ last level",
+            });
+        }
+        Ok(())
+    }
+
+    fn validate_creep(
+        c: &CreepCalibration,
+        sensor: &SensorIdentity,
+    ) -> Result<(), CalibrationFileError> {
         let finite_at_least = |field, value: f64, min: f64, strict: bool| {
             let ok = value.is_finite() && if strict { value > min } else { value >= min };
             if ok {
@@ -255,7 +368,7 @@ impl Calibration {
         finite_at_least("creep.time_constant_s", c.time_constant_s, 0.0, true)?;
         finite_at_least("creep.residual_rms", c.residual_rms, 0.0, false)?;
         finite_at_least("creep.hold_s", c.hold_s, 0.0, false)?;
-        let taxels = usize::from(self.sensor.rows) * usize::from(self.sensor.cols);
+        let taxels = usize::from(sensor.rows) * usize::from(sensor.cols);
         for &(taxel, coefficient) in &c.taxels {
             if taxel >= taxels {
                 return Err(CalibrationFileError::Value {
@@ -265,15 +378,6 @@ impl Calibration {
                 });
             }
             finite_at_least("creep.taxels coefficient", coefficient, 0.0, false)?;
-        }
-        if let Some([a, b]) = self.threshold.plateau
-            && a > b
-        {
-            return Err(CalibrationFileError::Value {
-                field: "threshold.plateau",
-                value: format!("[{a}, {b}]"),
-                rule: "first level ≤ last level",
-            });
         }
         Ok(())
     }
@@ -339,13 +443,77 @@ mod tests {
         let e = Calibration::from_toml("[creep]\ntaxels = [[5000, 1.0]]\n").unwrap_err();
         assert!(e.to_string().contains("creep.taxels"), "{e}");
         let bad = Calibration {
-            creep: CreepCalibration {
+            creep: Some(CreepCalibration {
                 time_constant_s: f64::NAN,
                 ..CreepCalibration::default()
-            },
+            }),
             ..Calibration::default()
         };
         assert!(bad.to_toml().is_err());
+    }
+
+    #[test]
+    fn no_fit_writes_no_creep_section() {
+        let text = Calibration::default().to_toml().unwrap();
+        assert!(!text.contains("[creep]"), "{text}");
+        assert_eq!(Calibration::from_toml(&text).unwrap().creep, None);
+        // A file with a section reads it (the defaults fill what it omits).
+        let c = Calibration::from_toml("[creep]\ncoefficient = 2.5\n").unwrap();
+        assert_eq!(c.creep.map(|c| c.coefficient), Some(2.5));
+    }
+
+    #[test]
+    fn identities_and_their_differences_in_words() {
+        let here = SensorIdentity {
+            firmware: [1, 0],
+            boot_count: 7,
+            ..SensorIdentity::default()
+        };
+        assert_eq!(
+            here.to_string(),
+            "44×44 taxels at 1270 µm, firmware 1.0, boot 7"
+        );
+        let rebooted = SensorIdentity {
+            boot_count: 8,
+            ..here
+        };
+        assert_eq!(here.mismatch(&rebooted), None);
+        let other = SensorIdentity {
+            firmware: [0, 9],
+            rows: 32,
+            pitch_um: 1000,
+            ..here
+        };
+        assert_eq!(
+            other.mismatch(&here).as_deref(),
+            Some(
+                "firmware 0.9 there, 1.0 here; a 32×44 array there, 44×44 here; \
+                 a 1000 µm pitch there, 1270 µm here"
+            )
+        );
+    }
+
+    #[test]
+    fn written_atomically_into_a_new_directory() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("reorient/calibration.toml");
+        let c = Calibration {
+            created: rfc3339_utc(0),
+            ..Calibration::default()
+        };
+        assert!(
+            c.write_atomically(&path, false).is_err(),
+            "no directory made"
+        );
+        c.write_atomically(&path, true).unwrap();
+        let back = Calibration::from_toml(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        assert_eq!(back, c);
+        assert!(!dir.path().join("reorient/calibration.toml.tmp").exists());
+        assert_eq!(
+            c.summary(),
+            "threshold 27 (fixed), no creep law; sensor 44×44 taxels at 1270 µm, \
+             firmware 0.0, boot 0; made 1970-01-01T00:00:00Z"
+        );
     }
 
     fn calibration() -> impl Strategy<Value = Calibration> {
@@ -373,7 +541,7 @@ mod tests {
                         method: ThresholdMethod::Sweep,
                         plateau,
                     },
-                    creep: CreepCalibration {
+                    creep: Some(CreepCalibration {
                         coefficient: c,
                         time_constant_s: tau,
                         fitted_from: if fw[0] % 2 == 0 {
@@ -384,7 +552,8 @@ mod tests {
                         residual_rms: res,
                         hold_s: 900.0,
                         taxels,
-                    },
+                    })
+                    .filter(|_| level % 3 != 0),
                 },
             )
     }

@@ -86,6 +86,29 @@ pub fn load_calibration_from(
     Ok(Some((calibration, path.to_path_buf())))
 }
 
+/// The `--out` rule for a calibration about to be written to `path` for the device
+/// `identity`: the calibration to update and whether it is the file's (merged: its other
+/// sections kept) — the file's when it is for the same kind of device, a fresh one when
+/// there is no file or it is another device's (which says nothing about this one). A file
+/// that exists but is not a readable calibration is an error: it is left untouched.
+pub fn calibration_to_update(
+    path: &Path,
+    identity: &SensorIdentity,
+) -> Result<(Calibration, bool), CalibrationError> {
+    if !path.exists() {
+        return Ok((Calibration::default(), false));
+    }
+    let old = match load_calibration_from(Some(path), None)? {
+        Some((old, _)) => old,
+        None => return Ok((Calibration::default(), false)),
+    };
+    if old.is_for(identity) {
+        Ok((old, true))
+    } else {
+        Ok((Calibration::default(), false))
+    }
+}
+
 impl Calibration {
     /// Whether this calibration was made on the kind of device `identity` describes
     /// (firmware and geometry; the boot count changes at every power-up).
@@ -95,7 +118,7 @@ impl Calibration {
 
     /// Whether the file carries a creep law to compensate (c > 0).
     pub fn has_creep(&self) -> bool {
-        self.creep.coefficient > 0.0
+        self.creep.as_ref().is_some_and(|c| c.coefficient > 0.0)
     }
 }
 

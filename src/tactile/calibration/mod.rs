@@ -29,7 +29,9 @@ pub mod threshold;
 
 pub use compensation::{CreepCompensator, compensated_threshold};
 pub use creep::{CreepError, CreepFit, CreepFitOptions, CreepLaw, fit_creep_law};
-pub use file::{Calibration, CalibrationFileError, rfc3339_utc};
+pub use file::{Calibration, CalibrationFileError, SensorIdentity, rfc3339_utc};
 pub use hold::HoldRecorder;
-pub use load::{CalibrationError, default_calibration_path, load_calibration};
+pub use load::{
+    CalibrationError, calibration_to_update, default_calibration_path, load_calibration,
+};
 pub use threshold::{Plateau, SweepPoint, ThresholdError, ThresholdMethod};

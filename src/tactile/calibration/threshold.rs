@@ -47,6 +47,17 @@ pub enum ThresholdMethod {
     Sweep,
 }
 
+impl ThresholdMethod {
+    /// How it was chosen, for people.
+    pub fn name(self) -> &'static str {
+        match self {
+            ThresholdMethod::Fixed => "fixed",
+            ThresholdMethod::Otsu => "Otsu's level on raw frames",
+            ThresholdMethod::Sweep => "threshold sweep plateau",
+        }
+    }
+}
+
 /// Otsu's threshold level of the pooled raw levels of `frames`, as the protocol's
 /// "on ≥ L". Refuses frames without contact (every level below `touched_level`).
 pub fn otsu_threshold(frames: &[&[u8]], touched_level: u8) -> Result<u8, ThresholdError> {
