@@ -238,8 +238,8 @@ fn summary_text(s: &Summary) -> String {
 
 fn reprocess_text(r: &ReprocessReport) -> String {
     let mut text = format!(
-        "pose: {} frames re-estimated, {} compared; state: {} cycles compared, {} skipped (their inputs were not recorded)\n",
-        r.frames, r.poses_compared, r.cycles_compared, r.cycles_skipped
+        "pose: {} frames re-estimated, {} compared, {} not compared (no pose was recorded for them); state: {} cycles compared, {} skipped (their inputs were not recorded)\n",
+        r.frames, r.poses_compared, r.poses_not_recorded, r.cycles_compared, r.cycles_skipped
     );
     if r.differences.is_empty() {
         text += "no differences\n";

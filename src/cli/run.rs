@@ -373,7 +373,7 @@ fn run_peg(args: &RunArgs) -> anyhow::Result<bool> {
     let open_recorder = |subscriber| {
         args.record
             .as_deref()
-            .map(|path| start(path, args.force, &metadata, subscriber))
+            .map(|path| start(path, args.force, &metadata, &[], subscriber))
             .transpose()
     };
     let (summary, recorder) = match backends {
@@ -717,7 +717,7 @@ fn record_table(
     let mut bus = TelemetryBus::new();
     // Room for every record: the run is already computed, nothing need be dropped.
     let subscriber = bus.subscribe(records.len() + 1);
-    let handle = start(path, force, &metadata, subscriber)?;
+    let handle = start(path, force, &metadata, &[], subscriber)?;
     for record in records {
         bus.publish(record);
     }

@@ -62,30 +62,33 @@ pub fn check_record_path(path: &Path) -> anyhow::Result<()> {
 }
 
 /// Open `path` for recording and start writing what `subscriber` receives, on
-/// [`log_clock`].
+/// [`log_clock`], after the `latched` records.
 pub fn start(
     path: &Path,
     force: bool,
     metadata: &Metadata,
+    latched: &[Telemetry],
     subscriber: TelemetrySubscriber<Telemetry>,
 ) -> anyhow::Result<RecorderHandle> {
     let recorder = Recorder::create(path, force, metadata)
         .with_context(|| format!("--record {}", path.display()))?
-        .with_log_clock(log_clock());
+        .with_log_clock(log_clock())
+        .with_latched(latched)
+        .with_context(|| format!("--record {}", path.display()))?;
     Ok(recorder.spawn(subscriber)?)
 }
 
 /// The dashboard's record key: each start opens a new file `DIR/session-<UTC time>.mcap`
-/// (never an existing one) and writes the stream from then on; each stop closes it.
-/// `tap` is a subscription opened before the loop started; between recordings its
-/// records are discarded.
+/// (never an existing one) and writes the latched records it is given (the plan in
+/// force), then the stream from then on; each stop closes it. `tap` is a subscription
+/// opened before the loop started; between recordings its records are discarded.
 pub fn dashboard_toggle(
     dir: PathBuf,
     metadata: Metadata,
     tap: TelemetrySubscriber<Telemetry>,
 ) -> RecordToggle {
     let mut running: Option<(RecorderHandle, PathBuf)> = None;
-    Box::new(move |on: bool| {
+    Box::new(move |on: bool, latched: &[Telemetry]| {
         if !on {
             let Some((handle, path)) = running.take() else {
                 return Err("not recording".into());
@@ -109,7 +112,8 @@ pub fn dashboard_toggle(
         let path = dir.join(name);
         // What waited while not recording is not part of this recording.
         for _ in tap.receiver.try_iter() {}
-        let handle = start(&path, false, &metadata, tap.clone()).map_err(|e| format!("{e:#}"))?;
+        let handle =
+            start(&path, false, &metadata, latched, tap.clone()).map_err(|e| format!("{e:#}"))?;
         let shown = format!("recording to {}", path.display());
         running = Some((handle, path));
         Ok(shown)
@@ -122,7 +126,7 @@ mod tests {
     use reorient::record::reader::read_session;
     use reorient::telemetry::StopReason;
     use reorient::telemetry::TelemetryBus;
-    use reorient::telemetry::records::StoppedRecord;
+    use reorient::telemetry::records::{PlanRecord, StoppedRecord};
 
     fn stop(t: f64) -> Telemetry {
         Telemetry::Stopped(StoppedRecord {
@@ -137,14 +141,22 @@ mod tests {
         let mut bus = TelemetryBus::new();
         let tap = bus.subscribe(RECORDER_CAPACITY);
         let mut toggle = dashboard_toggle(dir.path().to_path_buf(), Metadata::new(), tap);
-        assert!(toggle(false).is_err(), "not recording yet");
+        assert!(toggle(false, &[]).is_err(), "not recording yet");
         bus.publish(&stop(0.5)); // before the recording: not in it
-        let started = toggle(true).unwrap();
-        assert!(toggle(true).is_err(), "already recording");
+        // The plan in force, published before the recording: latched into it first.
+        let plan = Telemetry::Plan(PlanRecord {
+            t: 0.25,
+            strategy: "multi-push".into(),
+            branch: "plan".into(),
+            target: [30.0, 28.0, 0.1],
+            steps: Vec::new(),
+        });
+        let started = toggle(true, std::slice::from_ref(&plan)).unwrap();
+        assert!(toggle(true, &[]).is_err(), "already recording");
         bus.publish(&stop(1.0));
         bus.publish(&stop(2.0));
-        let done = toggle(false).unwrap();
-        assert!(done.contains("recorded 2 records"), "{started} / {done}");
+        let done = toggle(false, &[]).unwrap();
+        assert!(done.contains("recorded 3 records"), "{started} / {done}");
         let file = std::fs::read_dir(dir.path())
             .unwrap()
             .map(|e| e.unwrap().path())
@@ -152,6 +164,7 @@ mod tests {
             .expect("a session file");
         let session = read_session(&file).unwrap();
         let times: Vec<f64> = session.records.iter().map(Telemetry::time).collect();
-        assert_eq!(times, vec![1.0, 2.0]);
+        assert_eq!(times, vec![0.25, 1.0, 2.0]);
+        assert_eq!(session.records[0], plan);
     }
 }

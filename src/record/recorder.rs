@@ -50,6 +50,15 @@ impl Recorder {
         self
     }
 
+    /// Write `records` now, before the stream: the latched records a recording begun
+    /// mid-run needs (the plan in force).
+    pub fn with_latched(mut self, records: &[Telemetry]) -> Result<Self, RecordingError> {
+        for r in records {
+            self.writer.write(r)?;
+        }
+        Ok(self)
+    }
+
     /// Write everything `subscriber` receives, on a new thread.
     pub fn spawn(
         self,

@@ -56,6 +56,9 @@ pub struct Difference {
 pub struct ReprocessReport {
     pub frames: u64,
     pub poses_compared: u64,
+    /// Frames whose pose was never recorded (a `scan` recording has none): re-estimated,
+    /// not compared — what was not recorded is no difference.
+    pub poses_not_recorded: u64,
     pub cycles_compared: u64,
     pub cycles_skipped: u64,
     pub tolerance: f64,
@@ -126,6 +129,7 @@ pub fn reprocess(session: &Session) -> ReprocessReport {
     let mut report = ReprocessReport {
         frames: 0,
         poses_compared: 0,
+        poses_not_recorded: 0,
         cycles_compared: 0,
         cycles_skipped: 0,
         tolerance: TOLERANCE,
@@ -167,8 +171,13 @@ pub fn reprocess(session: &Session) -> ReprocessReport {
                 let recorded = recorded_poses
                     .iter()
                     .find(|p| p.seq == frame.seq && p.t == frame.t);
-                report.poses_compared += 1;
-                compare(&mut report, frame.t, "pose", recorded.copied(), &again);
+                match recorded {
+                    Some(recorded) => {
+                        report.poses_compared += 1;
+                        compare(&mut report, frame.t, "pose", Some(*recorded), &again);
+                    }
+                    None => report.poses_not_recorded += 1,
+                }
             }
             Telemetry::Plan(p) => plan = Some(p),
             Telemetry::Truth(t) => truth = Some(t),

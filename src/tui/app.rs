@@ -197,6 +197,17 @@ impl App {
         self.act(action)
     }
 
+    /// What a recording begun now must start with to be complete: the plan in force
+    /// (published once, when it was made).
+    pub fn latched_records(&self) -> Vec<Telemetry> {
+        self.picture
+            .plan
+            .iter()
+            .cloned()
+            .map(Telemetry::Plan)
+            .collect()
+    }
+
     /// Post a notice in the message area.
     pub fn say(&mut self, tone: Tone, text: impl Into<String>) {
         self.notices.say(tone, text);

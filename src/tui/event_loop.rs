@@ -33,8 +33,10 @@ pub const FRAME_PERIOD: Duration = Duration::from_millis(33);
 const INPUT_POLL: Duration = Duration::from_millis(50);
 
 /// Starts (`true`) or stops recording; answers what it did (e.g. the file) or why not.
-/// The CLI wires it to the recorder.
-pub type RecordToggle = Box<dyn FnMut(bool) -> Result<String, String>>;
+/// At a start it is given the latched records ([`App::latched_records`]: the plan in
+/// force), which a new recording writes first, as a ROS latched topic does, so that a
+/// recording begun mid-run is complete for replay. The CLI wires it to the recorder.
+pub type RecordToggle = Box<dyn FnMut(bool, &[Telemetry]) -> Result<String, String>>;
 
 /// Why the dashboard ended with an error.
 #[derive(Debug, thiserror::Error)]
@@ -287,7 +289,7 @@ fn carry_out(
             }
             Effect::Record(on) => match recorder {
                 Some(toggle) => {
-                    let result = toggle(on);
+                    let result = toggle(on, &app.latched_records());
                     app.recording_result(on, result);
                 }
                 None => app.say(Tone::Refused, "recording is unavailable"),

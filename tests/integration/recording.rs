@@ -97,6 +97,58 @@ fn a_recording_reads_back_to_what_was_published_and_reprocesses_to_no_difference
 }
 
 #[test]
+fn what_was_never_recorded_is_not_compared_and_a_latched_plan_makes_a_mid_run_recording_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    record_run(tactile_config(), &path);
+    let whole = read_session(&path).unwrap();
+    let frames = whole
+        .records
+        .iter()
+        .filter(|r| matches!(r, Telemetry::Frame(_)))
+        .count() as u64;
+    // No pose records (as in a `scan` recording): every frame re-estimated, none a
+    // difference.
+    let mut no_poses = whole.clone();
+    no_poses
+        .records
+        .retain(|r| !matches!(r, Telemetry::Pose(_)));
+    let report = reprocess(&no_poses);
+    assert!(report.differences.is_empty(), "{:?}", report.differences);
+    assert_eq!(
+        (report.poses_compared, report.poses_not_recorded),
+        (0, frames)
+    );
+    // Begun mid-run: the records from the middle on. Without the plan, which was published
+    // at the start, no cycle can be restated (skipped, not a difference); with it latched
+    // first, as the dashboard's record key writes it, every cycle is compared.
+    let plan = whole
+        .records
+        .iter()
+        .find(|r| matches!(r, Telemetry::Plan(_)))
+        .cloned()
+        .expect("a plan");
+    let middle = whole.records[whole.records.len() / 2].time();
+    let mut mid_run = whole.clone();
+    mid_run.records.retain(|r| r.time() > middle);
+    let unlatched = reprocess(&mid_run);
+    assert!(
+        unlatched.differences.is_empty(),
+        "{:?}",
+        unlatched.differences
+    );
+    assert_eq!(unlatched.cycles_compared, 0);
+    assert!(unlatched.cycles_skipped > 10, "{unlatched:?}");
+    mid_run.records.insert(0, plan);
+    let latched = reprocess(&mid_run);
+    assert!(latched.differences.is_empty(), "{:?}", latched.differences);
+    assert_eq!(
+        latched.cycles_compared, unlatched.cycles_skipped,
+        "{latched:?}"
+    );
+}
+
+#[test]
 fn the_same_seed_gives_byte_identical_files_and_no_file_is_overwritten_without_force() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("a.mcap"), dir.path().join("b.mcap"));
