@@ -85,15 +85,18 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<()> {
     }
     let session = read_session(&args.file)?;
     if !args.headless && !args.reprocess {
-        if let Some(t) = &session.truncation {
-            eprintln!(
-                "warning: {}: {}; showing what was recovered",
-                args.file.display(),
-                t.reason
-            );
+        // Said inside the view (the full screen would hide stderr), and after it.
+        let damage = session.truncation.as_ref().map(|t| {
+            format!(
+                "{}; {} bytes lost after byte {}: showing the {} whole chunks before",
+                t.reason, t.lost_bytes, t.valid_bytes, t.chunks
+            )
+        });
+        let shown = reorient::tui::run_replay(session.records, damage.clone());
+        if let Some(damage) = &damage {
+            eprintln!("warning: {}: {damage}", args.file.display());
         }
-        return reorient::tui::run_replay(session.records)
-            .with_context(|| format!("the replay of {}", args.file.display()));
+        return shown.with_context(|| format!("the replay of {}", args.file.display()));
     }
     if let Some(t) = &session.truncation
         && !args.json

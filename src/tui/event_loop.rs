@@ -112,8 +112,13 @@ where
 }
 
 /// Run the dashboard's replay view over `records` (sorted by time) until the user quits.
-pub fn run_replay(records: Vec<Telemetry>) -> Result<(), DashboardError> {
-    with_terminal(|terminal| run(terminal, App::replay(records), None, None))
+/// `damage`: what the reader could not recover, shown on the replay's line.
+pub fn run_replay(records: Vec<Telemetry>, damage: Option<String>) -> Result<(), DashboardError> {
+    let mut app = App::replay(records);
+    if let Some(r) = &mut app.replay {
+        r.damage = damage;
+    }
+    with_terminal(|terminal| run(terminal, app, None, None))
 }
 
 fn with_terminal(

@@ -25,6 +25,9 @@ pub struct Replay {
     pub cursor: f64,
     pub playing: bool,
     speed: usize,
+    /// What the reader could not recover (a cut-off file, a chunk whose CRC does not
+    /// match), shown on the replay's line for as long as the replay lasts.
+    pub damage: Option<String>,
 }
 
 impl Replay {
@@ -44,6 +47,7 @@ impl Replay {
             whole,
             playing: false,
             speed: DEFAULT_SPEED,
+            damage: None,
         };
         replay.seek(replay.cursor);
         replay

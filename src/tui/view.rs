@@ -167,14 +167,20 @@ fn message_line(app: &App) -> Paragraph<'static> {
         }
         (None, Some(r)) => {
             let (a, b) = r.span();
-            format!(
+            let line = format!(
                 "replay {} at {:.2} s of {:.2}–{:.2} s, speed ×{}",
                 if r.playing { "playing" } else { "paused" },
                 r.cursor,
                 a,
                 b,
                 r.speed()
-            )
+            );
+            if let Some(damage) = &r.damage {
+                // The recording is damaged: said on the replay's own line, in red.
+                return Paragraph::new(Line::from(format!("{line} │ DAMAGED: {damage}")))
+                    .style(Style::default().fg(Color::Red));
+            }
+            line
         }
         (None, None) => {
             let Some(notice) = &app.notices.current else {

@@ -266,6 +266,31 @@ fn w_writes_the_sensors_hello_and_no_creep_without_a_fit_and_replaces_only_with_
 }
 
 #[test]
+fn a_damaged_recording_says_so_on_the_replay_line() {
+    let mut app = App::replay(run(&mut sim(), 20));
+    app.replay.as_mut().unwrap().damage =
+        Some("chunk at byte 59499: its CRC does not match".into());
+    let shown = render(&app, 160, 48);
+    let screen = text(&shown);
+    let line = screen
+        .lines()
+        .find(|l| l.contains("DAMAGED: chunk at byte 59499: its CRC does not match"))
+        .unwrap_or_else(|| panic!("{screen}"));
+    assert!(line.contains("replay paused"), "{line}");
+    // In red, as a refusal is.
+    let buffer = shown.backend().buffer();
+    let row = (0..buffer.area.height)
+        .find(|&y| {
+            (0..buffer.area.width)
+                .map(|x| buffer[(x, y)].symbol())
+                .collect::<String>()
+                .contains("DAMAGED")
+        })
+        .unwrap();
+    assert_eq!(buffer[(0, row)].fg, Color::Red);
+}
+
+#[test]
 fn the_replay_view_shares_its_cursor() {
     let records = run(&mut sim(), 80);
     let mut app = App::replay(records.clone());
