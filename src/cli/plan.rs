@@ -92,16 +92,16 @@ pub struct PlanArgs {
         allow_hyphen_values = true
     )]
     pub band: String,
-    /// Tangent arcs' radius rule r₁ = K·r₂ (eq. 5.8).
+    /// Tangent arcs' radius rule r₁ = K·r₂ (eq. 5.8); --strategy tangent only. Default 1.
     #[arg(
         long,
         value_name = "K",
-        default_value_t = 1.0,
         conflicts_with = "min_distance",
         allow_hyphen_values = true
     )]
-    pub radius_ratio: f64,
-    /// Tangent arcs by the minimum distance travelled by the locus centre instead.
+    pub radius_ratio: Option<f64>,
+    /// Tangent arcs by the minimum distance travelled by the locus centre instead;
+    /// --strategy tangent only.
     #[arg(long)]
     pub min_distance: bool,
     /// Print one JSON document instead of a table.
@@ -150,11 +150,21 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
     {
         bail!("--delta must be in (0, {MAX_DELTA_MM}] mm, got {d}");
     }
-    if !(args.radius_ratio.is_finite() && args.radius_ratio > 0.0) {
-        bail!(
-            "--radius-ratio: the radius ratio must be a finite number > 0, got {}",
-            args.radius_ratio
-        );
+    let radius_ratio = args.radius_ratio.unwrap_or(1.0);
+    if !(radius_ratio.is_finite() && radius_ratio > 0.0) {
+        bail!("--radius-ratio: the radius ratio must be a finite number > 0, got {radius_ratio}");
+    }
+    // Only the tangent arcs have a radius rule: on another strategy the flags would do
+    // nothing.
+    if args.strategy != StrategyArg::Tangent {
+        for (flag, given) in [
+            ("--radius-ratio", args.radius_ratio.is_some()),
+            ("--min-distance", args.min_distance),
+        ] {
+            if given {
+                bail!("{flag} applies to --strategy tangent only (the tangent arcs' radius rule)");
+            }
+        }
     }
     let peg = InGraspPeg {
         width_mm: width,
@@ -196,7 +206,7 @@ pub fn run(args: &PlanArgs) -> Result<bool> {
         radius: if args.min_distance {
             RadiusRule::MinimumDistance
         } else {
-            RadiusRule::Ratio(args.radius_ratio)
+            RadiusRule::Ratio(radius_ratio)
         },
     };
     let strategy = Strategy::from(args.strategy);

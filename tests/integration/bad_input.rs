@@ -89,6 +89,7 @@ fn flag_specs() -> Vec<Spec> {
     let locus = "locus --shape rect:20,10 --contact 10,0";
     let sliding = "locus --shape rect:20,10 --contact 10,0 --sliding";
     let plan = "plan --from 28,28,0 --to 30,28,10";
+    let tangent = "plan --from 28,28,0 --to 30,28,10 --strategy tangent";
     let reach = "reach --from 28,28,0";
     let fk = "arm fk --d 120 --theta 30";
     let ik = "arm ik --tip 100,50";
@@ -168,7 +169,7 @@ fn flag_specs() -> Vec<Spec> {
         spec(plan, "--peg", &[PAIR, &["-6,76", "0,76", "80,6"]]),
         spec(plan, "--delta", &[REAL, POSITIVE, HUGE]),
         spec(plan, "--band", &[BAND]),
-        spec(plan, "--radius-ratio", &[REAL, POSITIVE]),
+        spec(tangent, "--radius-ratio", &[REAL, POSITIVE]),
         spec("plan --to 30,28,10", "--from", &[POSE]),
         spec("plan --from 28,28,0", "--to", &[POSE]),
         spec(plan, "--via", &[POSE]),

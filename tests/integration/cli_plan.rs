@@ -128,6 +128,15 @@ fn bad_input_is_refused_with_exit_code_2() {
         "plan --from 28,28,0 --to 30,30,0 --radius-ratio 0",
         "radius ratio",
     );
+    // The tangent arcs' radius rule on a strategy without one would do nothing.
+    assert_refused(
+        "plan --from 28,28,0 --to 30,30,0 --strategy one-step --radius-ratio 2",
+        "--strategy tangent only",
+    );
+    assert_refused(
+        "plan --from 28,28,0 --to 30,30,0 --strategy multi-push --min-distance",
+        "--strategy tangent only",
+    );
     // The peg placed so that its pushed end lies on the pad.
     assert_refused("plan --from 60,28,0 --to 60,30,0", "protrude");
     assert_refused("plan --from 200,200,0 --to 30,30,0", "not on the pad");
