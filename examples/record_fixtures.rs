@@ -14,7 +14,9 @@ use reorient::record::metadata::{peg_json, peg_sim_config};
 use reorient::record::{Metadata, Recorder, RecordingSummary};
 use reorient::runtime::lockstep::PegSim;
 use reorient::runtime::scenario::{Scenario, Sensing};
-use reorient::runtime::table_sim::{TablePath, TableSimConfig, run_table_experiment};
+use reorient::runtime::table_sim::{
+    ArcRails, LawDelta, THESIS_DELTA, TablePath, TableSimConfig, run_table_experiment,
+};
 use reorient::scan::clock::VirtualClock;
 use reorient::scan::sim::{SimConfig, SimScanner};
 use reorient::scan::{ScanEvent, ScanSettings, Scanner};
@@ -158,11 +160,14 @@ fn peg_3step(path: &Path, force: bool) -> Outcome {
     record_peg(path, force, config, "peg 3-step: 3 mm along, 1 mm across")
 }
 
-/// A table experiment (§4.5, §6.5), 20 s.
+/// A table experiment (§4.5, §6.5), 20 s, as the thesis ran it: the law's δ of 35 mm,
+/// the rails along the arc's tangent at its top.
 fn table(path: &Path, force: bool, route: TablePath) -> Outcome {
     let config = TableSimConfig {
         path: route,
         duration: 20.0,
+        law_delta: LawDelta::Mm(THESIS_DELTA),
+        arc_rails: ArcRails::Tangent,
         ..TableSimConfig::default()
     };
     let run = run_table_experiment(&config)?;
@@ -175,7 +180,7 @@ fn table(path: &Path, force: bool, route: TablePath) -> Outcome {
         "block": {"side_mm": config.block.side_mm, "flange_offset_mm": config.block.flange_offset_mm},
         "path": {"kind": name, "rho_mm": rho},
         "gains": [config.gains.k_phi, config.gains.k_d, config.gains.k_i],
-        "model_delta_mm": config.model_delta,
+        "model_delta_mm": run.law_delta,
         "v0_mm_s": config.v0,
         "saturation_deg": config.saturation.to_degrees(),
         "phi0_deg": config.phi0.to_degrees(),

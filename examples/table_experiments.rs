@@ -3,15 +3,18 @@
 //! block's outline every 2 s, and the φ, d and θ histories.
 //!
 //! And docs/figures/table-converge.svg: the listings' integrator against the default one
-//! (line experiment 1), and the law's δ of 35 mm against our block's 41.3 mm (curve
-//! experiment 1).
+//! (line experiment 1), the law's δ of 35 mm against the block's locus distance of
+//! 41.25 mm (curve experiment 1), and the three curve sets in the default run; and
+//! docs/runtime.md's convergence table of the six gain sets in the default run.
 //!
 //! Run: cargo run --release --example table_experiments
 
 use plotters::prelude::*;
 use reorient::control::Gains;
 use reorient::geometry::Pose;
-use reorient::runtime::table_sim::{TablePath, TableRun, TableSimConfig, run_table_experiment};
+use reorient::runtime::table_sim::{
+    CONVERGENCE, LawDelta, THESIS_DELTA, TablePath, TableRun, TableSimConfig, run_table_experiment,
+};
 use reorient::world::block::TableBlock;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -68,6 +71,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             duration,
             integrator_zone: f64::INFINITY,
             anti_windup: reorient::control::AntiWindup::Off,
+            law_delta: LawDelta::Mm(THESIS_DELTA),
             ..TableSimConfig::default()
         };
         let run = run_table_experiment(&config)?;
@@ -79,6 +83,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             100.0 * run.saturated_fraction(config.saturation)
         );
     }
+    convergence_table()?;
     compare(
         "docs/figures/table-converge.svg",
         g(-10.0, -0.07, -0.0007),
@@ -87,12 +92,70 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
+/// The thesis's six gain sets in the default run (`reorient run --headless --scenario
+/// table [--path arc:240] --gains ...`), as docs/runtime.md's convergence table.
+fn thesis_sets() -> [(&'static str, TablePath, Gains); 6] {
+    let g = |k_phi, k_d, k_i| Gains {
+        k_phi,
+        k_d,
+        k_i: Some(k_i),
+    };
+    let arc = TablePath::Arc { rho: 240.0 };
+    [
+        ("line 1", TablePath::Line, g(-10.0, -0.07, -0.0007)),
+        ("line 2", TablePath::Line, g(-7.0, -0.07, -0.0007)),
+        ("line 3", TablePath::Line, g(-20.0, -0.07, -0.0007)),
+        ("curve 1", arc, g(-10.0, -0.1, -0.001)),
+        ("curve 2", arc, g(-7.0, -0.08, -0.0007)),
+        ("curve 3", arc, g(-20.0, -0.08, -0.0007)),
+    ]
+}
+
+/// Print docs/runtime.md's convergence table: for each set, since when the block is
+/// within 1 mm and 1° of the path, the final d and heading error, the overshoot of d.
+fn convergence_table() -> Result<(), Box<dyn std::error::Error>> {
+    println!(
+        "| experiment | gains | run | within 1 mm and 1° from | final d | final φ − φ_ss | overshoot of d |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    for (name, path, gains) in thesis_sets() {
+        let config = TableSimConfig {
+            gains,
+            ..TableSimConfig::for_path(path)
+        };
+        let run = run_table_experiment(&config)?;
+        let last = run.samples.last().ok_or("no samples")?;
+        let since = run
+            .within_since(&CONVERGENCE)
+            .map_or("never".to_string(), |t| format!("{t:.1} s"));
+        let converged = if run.converged(&CONVERGENCE) {
+            ""
+        } else {
+            " (not converged)"
+        };
+        println!(
+            "| {name} | {}, {}, {} | {:.0} s | {since}{converged} | {:+.3} mm | {:+.3}° | {:.2} mm |",
+            gains.k_phi,
+            gains.k_d,
+            gains.k_i.unwrap_or(0.0),
+            config.duration,
+            last.true_d,
+            run.heading_error(last).to_degrees(),
+            run.d_overshoot()
+        );
+    }
+    Ok(())
+}
+
 /// Why the default table run differs from the thesis's: left, line experiment 1 with the
 /// listings' integrator (from t = 0, through saturation: h winds up, d overshoots by
 /// 5 mm and creeps back at the slow integral pole) and with the default one (h cleared
-/// until the loop is unsaturated within 3 mm of the path); right, curve experiment 1 on
-/// an arc of 240 mm with the law's δ = 35 mm (the thesis's) and 41.3 mm (our block's
-/// locus distance), on a 200 mm link so that the arm follows the arc for 44 s.
+/// until the loop is unsaturated within 3 mm of the path); middle, curve experiment 1 on
+/// the 240 mm arc with the law's δ = 35 mm (the thesis's) and the block's locus distance
+/// by the mechanics (41.25 mm, the default): with 35 mm the feed-forward misses the
+/// steady state and only the slow integral closes the offset; right, the three curve sets
+/// in the default run: experiment 3 (k_φ = −20) is overdamped, its slow mode
+/// (−0.046 /s for δ = 41.25, ρ = 240) bringing it within 1 mm only at 79 s.
 fn compare(
     file: &str,
     line_gains: Gains,
@@ -104,17 +167,27 @@ fn compare(
         anti_windup: windup,
         ..TableSimConfig::for_path(TablePath::Line)
     };
-    let arc = |delta: f64| {
-        let mut config = TableSimConfig {
-            gains: arc_gains,
-            model_delta: delta,
-            duration: 44.0,
-            ..TableSimConfig::for_path(TablePath::Arc { rho: 240.0 })
-        };
-        config.cartesian.geometry.link_length = 200.0;
-        config
+    let arc = |gains: Gains, delta: LawDelta| TableSimConfig {
+        gains,
+        law_delta: delta,
+        ..TableSimConfig::for_path(TablePath::Arc { rho: 240.0 })
     };
-    let panels: [(&str, Vec<(String, TableSimConfig)>); 2] = [
+    let mechanics = TableSimConfig::default().law_delta_mm()?;
+    let curves: Vec<(String, TableSimConfig)> = thesis_sets()[3..]
+        .iter()
+        .map(|(name, _, gains)| {
+            (
+                format!(
+                    "{name}: {}, {}, {}",
+                    gains.k_phi,
+                    gains.k_d,
+                    gains.k_i.unwrap_or(0.0)
+                ),
+                arc(*gains, LawDelta::Mechanics),
+            )
+        })
+        .collect();
+    let panels: [(&str, Vec<(String, TableSimConfig)>); 3] = [
         (
             "line 1: d (mm) — the integrator",
             vec![
@@ -134,19 +207,26 @@ fn compare(
         (
             "curve 1, ρ = 240 mm: d (mm) — the law's δ",
             vec![
-                ("law δ = 35 mm (thesis)".into(), arc(35.0)),
-                ("law δ = 41.3 mm (our block)".into(), arc(41.3)),
+                (
+                    "law δ = 35 mm (thesis)".into(),
+                    arc(arc_gains, LawDelta::Mm(THESIS_DELTA)),
+                ),
+                (
+                    format!("law δ = {mechanics:.2} mm (block's locus, default)"),
+                    arc(arc_gains, LawDelta::Mechanics),
+                ),
             ],
         ),
+        ("curves 1–3, ρ = 240 mm: d (mm) — default run", curves),
     ];
-    let root = SVGBackend::new(file, (1200, 500)).into_drawing_area();
+    let root = SVGBackend::new(file, (1650, 500)).into_drawing_area();
     root.fill(&WHITE)?;
     let root = root.titled(
         "table testbed: why the thesis's gains behave differently here",
         ("sans-serif", 18),
     )?;
-    let halves = root.split_evenly((1, 2));
-    for (area, (caption, runs)) in halves.iter().zip(panels) {
+    let areas = root.split_evenly((1, 3));
+    for (area, (caption, runs)) in areas.iter().zip(panels) {
         let mut curves = Vec::new();
         for (label, config) in runs {
             let run = run_table_experiment(&config)?;
@@ -154,7 +234,7 @@ fn compare(
             println!(
                 "{file}: {caption}: {label}: final d {:+.3} mm, within 1 mm and 1° since {:?} s{}",
                 run.samples.last().map_or(f64::NAN, |s| s.true_d),
-                run.within_since(&reorient::runtime::table_sim::CONVERGENCE),
+                run.within_since(&CONVERGENCE),
                 run.stopped
                     .as_ref()
                     .map_or(String::new(), |s| format!(" (stopped: {s})"))
@@ -170,10 +250,10 @@ fn compare(
             .margin(10)
             .x_label_area_size(30)
             .y_label_area_size(40)
-            .build_cartesian_2d(0.0..t_max, -8.0..50.0)?;
+            .build_cartesian_2d(0.0..t_max, -8.0..60.0)?;
         chart.configure_mesh().x_desc("t (s)").draw()?;
         for (k, (label, points)) in curves.into_iter().enumerate() {
-            let colour = if k == 0 { RED } else { BLUE };
+            let colour = [RED, BLUE, GREEN][k % 3];
             chart
                 .draw_series(LineSeries::new(points, &colour))?
                 .label(label)

@@ -4,10 +4,13 @@
 //!
 //! Run: cargo run --release --example table_trace -- [path=line|arc:RHO]
 //!      [gains=K_PHI,K_D,K_I] [duration=S] [zone=MM|inf] [windup=off|conditional]
-//!      [delta=MM] [phi0=DEG] [d0=MM] [rails=MM] [link=MM] [every=S]
+//!      [delta=MM|mechanics] [place=chord|tangent] [phi0=DEG] [d0=MM] [rails=MM]
+//!      [link=MM] [every=S]
 
 use reorient::control::{AntiWindup, Gains};
-use reorient::runtime::table_sim::{CONVERGENCE, TablePath, TableSimConfig, run_table_experiment};
+use reorient::runtime::table_sim::{
+    ArcRails, CONVERGENCE, LawDelta, TablePath, TableSimConfig, run_table_experiment,
+};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut config = TableSimConfig::default();
@@ -37,7 +40,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     _ => return Err(format!("windup `{value}`").into()),
                 }
             }
-            "delta" => config.model_delta = value.parse()?,
+            "delta" => {
+                config.law_delta = match value {
+                    "mechanics" => LawDelta::Mechanics,
+                    _ => LawDelta::Mm(value.parse()?),
+                }
+            }
+            "place" => {
+                config.arc_rails = match value {
+                    "chord" => ArcRails::Chord,
+                    "tangent" => ArcRails::Tangent,
+                    _ => return Err(format!("place `{value}`: chord or tangent").into()),
+                }
+            }
             "phi0" => config.phi0 = value.parse::<f64>()?.to_radians(),
             "d0" => config.d0 = value.parse()?,
             "rails" => config.cartesian.geometry.prismatic.max = value.parse()?,
@@ -48,8 +63,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let run = run_table_experiment(&config)?;
     println!(
-        "steady φ {:.3}°; t, φ − φ_ss (°), d (mm), h (mm·s), θ (°), corner x, y (mm)",
-        run.steady_phi.to_degrees()
+        "steady φ {:.3}°, law δ {:.2} mm; t, φ − φ_ss (°), d (mm), h (mm·s), θ (°), corner x, y (mm)",
+        run.steady_phi.to_degrees(),
+        run.law_delta
     );
     let step = (every / config.control_dt).round().max(1.0) as usize;
     for s in run.samples.iter().step_by(step) {

@@ -21,11 +21,13 @@ use reorient::runtime::scenario::{Scenario, Sensing};
 use reorient::runtime::settings::RunSettings;
 use reorient::runtime::step::{PushCounts, RunSummary};
 use reorient::runtime::supervisor::MAX_TIME_LIMIT_S;
-use reorient::runtime::table_sim::{CONVERGENCE, TablePath, TableSimConfig, run_table_experiment};
+use reorient::runtime::table_sim::{
+    CONVERGENCE, TablePath, TableRun, TableSimConfig, run_table_experiment,
+};
 use reorient::scan::sim::SimConfig;
 use reorient::tactile::calibration::{Calibration, load_calibration};
 use reorient::telemetry::StopReason;
-use reorient::telemetry::{Telemetry, TelemetryBus};
+use reorient::telemetry::TelemetryBus;
 use reorient_sensor::emulator::faults::FaultSpec;
 use serde::Serialize;
 
@@ -136,7 +138,7 @@ pub struct RunArgs {
     pub json: bool,
     /// End the run after this many simulated seconds, in (0, 86400] (peg: the supervisor's
     /// time limit, default 300; table: the experiment's length, default 120 on the line,
-    /// 30 on an arc).
+    /// 100 on an arc).
     #[arg(long, value_name = "S", value_parser = finite_number, allow_hyphen_values = true)]
     pub time_limit: Option<f64>,
     /// Pace the headless run: simulated seconds per wall second (default: as fast as
@@ -669,7 +671,7 @@ fn refuse_peg_flags(args: &RunArgs) -> anyhow::Result<()> {
 }
 
 /// The table run's settings as the recording's metadata.
-fn table_metadata(config: &TableSimConfig) -> anyhow::Result<Metadata> {
+fn table_metadata(config: &TableSimConfig, law_delta: f64) -> anyhow::Result<Metadata> {
     let path = match config.path {
         TablePath::Line => serde_json::json!({"kind": "line"}),
         TablePath::Arc { rho } => serde_json::json!({"kind": "arc", "rho_mm": rho}),
@@ -679,7 +681,7 @@ fn table_metadata(config: &TableSimConfig) -> anyhow::Result<Metadata> {
         "scenario": "table",
         "path": path,
         "gains": [g.k_phi, g.k_d, g.k_i.unwrap_or(0.0)],
-        "model_delta_mm": config.model_delta,
+        "model_delta_mm": law_delta,
         "v0_mm_s": config.v0,
         "saturation_deg": config.saturation.to_degrees(),
         "phi0_deg": config.phi0.to_degrees(),
@@ -700,15 +702,16 @@ fn record_table(
     path: &std::path::Path,
     force: bool,
     config: &TableSimConfig,
-    records: &[Telemetry],
+    run: &TableRun,
     json: bool,
 ) -> anyhow::Result<()> {
-    let metadata = table_metadata(config)?;
+    let metadata = table_metadata(config, run.law_delta)?;
+    let records = run.telemetry(config);
     let mut bus = TelemetryBus::new();
     // Room for every record: the run is already computed, nothing need be dropped.
     let subscriber = bus.subscribe(records.len() + 1);
     let handle = start(path, force, &metadata, subscriber)?;
-    for record in records {
+    for record in &records {
         bus.publish(record);
     }
     // The stream ends with the bus: the recorder writes everything, then closes the file.
@@ -737,13 +740,7 @@ fn run_table(args: &RunArgs) -> anyhow::Result<bool> {
         bail!("the table run produced no samples");
     };
     if let Some(path) = &args.record {
-        record_table(
-            path,
-            args.force,
-            &config,
-            &run.telemetry(&config),
-            args.json,
-        )?;
+        record_table(path, args.force, &config, &run, args.json)?;
     }
     let reached = run.converged(&CONVERGENCE);
     let within_since = run.within_since(&CONVERGENCE);

@@ -8,6 +8,7 @@
 use serde::Serialize;
 
 use crate::arm::cartesian::CartesianConfig;
+use crate::arm::kinematics::JointPositions;
 use crate::control::{AntiWindup, Gains, PushLaw};
 use crate::estimate::{Observation, PathReference, path_state};
 use crate::geometry::Pose;
@@ -30,14 +31,42 @@ pub enum TablePath {
     Arc { rho: f64 },
 }
 
+/// The δ the push law assumes (eqs. 4.6, 6.5–6.7): on the arc it sets the law's
+/// feed-forward θ_ss = δ/ρ and reference φ = −δ/ρ; on the line it does not enter the law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LawDelta {
+    /// The block's own locus distance by the exact mechanics ([`locus_distance`]).
+    Mechanics,
+    /// A given δ (mm); the thesis's is [`THESIS_DELTA`].
+    Mm(f64),
+}
+
+/// The thesis's δ for its block (§4.4, §6.4): 35 mm.
+pub const THESIS_DELTA: f64 = 35.0;
+
+/// Where the arm's rails lie for a run along an arc (along the line they run along the
+/// path, the link homed along the block's diagonal, in either case).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ArcRails {
+    /// Along the chord of the arc the run covers (V0 · duration of it), their line midway
+    /// between the chord and the arc's apex, so that the tip's excursion from the rails
+    /// is the least the arc allows: ±ρ(1 − cos(α/2))/2 for a sweep α.
+    Chord,
+    /// Along the arc's tangent at its top, where the run starts, the link along the
+    /// block's diagonal: the arc then leaves the rails by ρ(1 − cos α).
+    Tangent,
+}
+
 /// Settings of a table experiment.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TableSimConfig {
     pub block: TableBlock,
     pub path: TablePath,
     pub gains: Gains,
-    /// The δ the law assumes (the thesis's 35 mm).
-    pub model_delta: f64,
+    /// The δ the law assumes.
+    pub law_delta: LawDelta,
+    /// Where the rails lie for an arc.
+    pub arc_rails: ArcRails,
     pub v0: f64,
     pub saturation: f64,
     /// Initial φ (rad) and d (mm).
@@ -72,7 +101,8 @@ impl Default for TableSimConfig {
                 k_d: -0.07,
                 k_i: Some(-0.0007),
             },
-            model_delta: 35.0,
+            law_delta: LawDelta::Mechanics,
+            arc_rails: ArcRails::Chord,
             v0: 10.0,
             saturation: 30f64.to_radians(),
             phi0: 20f64.to_radians(),
@@ -90,12 +120,13 @@ impl Default for TableSimConfig {
 impl TableSimConfig {
     /// The defaults for `path`: on the line a run of 120 s, long enough for experiment
     /// 3's overdamped response (its slowest pole −0.02 /s) to settle within 1 mm and hold
-    /// it for 10 s; on an arc 30 s, what the arm's workspace allows (its 100 mm link
-    /// keeps the tip within ±100 mm of the rails, and the arc leaves that band).
+    /// it for 10 s; on an arc 100 s, long enough for curve experiment 3's (within 1 mm
+    /// and 1° of the 240 mm arc from 79 s), which the rails along the arc's chord and the
+    /// 250 mm link keep within the arm's reach ([`table_rails`], [`ArcRails::Chord`]).
     pub fn for_path(path: TablePath) -> Self {
         let duration = match path {
             TablePath::Line => LINE_DURATION,
-            TablePath::Arc { .. } => 30.0,
+            TablePath::Arc { .. } => ARC_DURATION,
         };
         Self {
             path,
@@ -105,18 +136,38 @@ impl TableSimConfig {
     }
 }
 
+impl TableSimConfig {
+    /// The δ the law assumes (mm): [`LawDelta`] resolved for this block.
+    pub fn law_delta_mm(&self) -> Result<f64, String> {
+        match self.law_delta {
+            LawDelta::Mechanics => locus_distance(&self.block),
+            LawDelta::Mm(delta) if delta.is_finite() && delta > 0.0 => Ok(delta),
+            LawDelta::Mm(delta) => Err(format!("the law's δ {delta} mm: must be > 0")),
+        }
+    }
+}
+
 /// The default length of a run along the line (s): see [`TableSimConfig::for_path`].
 pub const LINE_DURATION: f64 = 120.0;
+
+/// The default length of a run along an arc (s): see [`TableSimConfig::for_path`].
+pub const ARC_DURATION: f64 = 100.0;
+
+/// The testbed's link (mm; the thesis does not give it): a 100 s run on the 240 mm arc
+/// sweeps 239°, 189 mm to either side of the rails along its chord, which 250 mm reaches
+/// at |θ| ≤ 49°, clear of the ±90° singularity.
+pub const TABLE_LINK_MM: f64 = 250.0;
 
 /// The default of [`TableSimConfig::integrator_zone`] (mm): the integral starts once the
 /// contact is this close to the path and the input is out of saturation.
 pub const DEFAULT_INTEGRATOR_ZONE: f64 = 3.0;
 
 /// The testbed's arm: the default geometry with rails long enough for a 120 s run at
-/// 10 mm/s along the line (the thesis does not give their length).
+/// 10 mm/s along the line and a link of [`TABLE_LINK_MM`] (the thesis gives neither).
 pub fn table_rails() -> CartesianConfig {
     let mut config = CartesianConfig::default();
     config.geometry.prismatic.max = 1300.0;
+    config.geometry.link_length = TABLE_LINK_MM;
     config
 }
 
@@ -153,6 +204,8 @@ pub struct TableRun {
     /// The block's steady heading φ on the path (rad), by the exact mechanics
     /// ([`steady_heading`]): 0 on the line.
     pub steady_phi: f64,
+    /// The δ the law assumed (mm).
+    pub law_delta: f64,
 }
 
 /// When a table run counts as converged onto the path: the block's corner within `d_mm`
@@ -355,6 +408,48 @@ fn path_reference(path: TablePath) -> PathReference {
     }
 }
 
+/// The block's turn rate per unit push speed (rad/mm) by the exact mechanics, its corner
+/// pushed along +x with its diagonal (the pure translation line) at `phi` from +x.
+fn turn_rate_per_speed(block: &TableBlock, phi: f64) -> Result<f64, String> {
+    // The corner is the contact: no flange offset between the pushed point and the push.
+    let block = TableBlock {
+        flange_offset_mm: 0.0,
+        ..*block
+    };
+    let angle = phi - std::f64::consts::FRAC_PI_4;
+    let position = -(rotation(angle) * block.contact_local());
+    let world = SlidingWorld::new(block, Pose { position, angle }).map_err(|e| e.to_string())?;
+    let twist = world
+        .twist_at(&world.pose, Vec2::new(1.0, 0.0))
+        .map_err(|e| e.to_string())?;
+    Ok(twist.omega)
+}
+
+/// The block's locus distance δ by the exact mechanics (mm): the δ of the plant's
+/// φ̇ = −(V/δ) θ (eq. 2.23), the small-angle limit of θ/(ω/V) for a push at θ from the
+/// diagonal (here the diagonal at φ = −θ from the push). φ/ω(φ) is even in φ for the
+/// block's symmetric region (δ + c φ² + …), so the two quotients at φ = 1° and 0.5°
+/// extrapolate to φ → 0 by Richardson's rule, (4 δ(h/2) − δ(h))/3, leaving O(h⁴).
+pub fn locus_distance(block: &TableBlock) -> Result<f64, String> {
+    let quotient = |phi: f64| -> Result<f64, String> {
+        let omega = turn_rate_per_speed(block, phi)?;
+        if !(omega.is_finite() && omega.abs() > 0.0) {
+            return Err(format!(
+                "the block does not turn under a push at {:.2}° from its diagonal",
+                phi.to_degrees()
+            ));
+        }
+        Ok(phi / omega)
+    };
+    let h = 1f64.to_radians();
+    let delta = (4.0 * quotient(0.5 * h)? - quotient(h)?) / 3.0;
+    if delta.is_finite() && delta > 0.0 {
+        Ok(delta)
+    } else {
+        Err(format!("the block's locus distance came out {delta} mm"))
+    }
+}
+
 /// The block's steady heading φ on `path` by the exact mechanics (rad): 0 on the line;
 /// on the clockwise arc of radius ρ, the φ at which a push along the arc's tangent at the
 /// corner turns the block about the arc's centre (ω = −V/ρ), so that corner and block
@@ -364,31 +459,16 @@ pub fn steady_heading(block: &TableBlock, path: TablePath) -> Result<f64, String
     let TablePath::Arc { rho } = path else {
         return Ok(0.0);
     };
-    // The corner is the contact: no flange offset between the pushed point and the push.
-    let block = TableBlock {
-        flange_offset_mm: 0.0,
-        ..*block
-    };
-    let omega_per_speed = |phi: f64| -> Result<f64, String> {
-        let angle = phi - std::f64::consts::FRAC_PI_4;
-        let position = -(rotation(angle) * block.contact_local());
-        let world =
-            SlidingWorld::new(block, Pose { position, angle }).map_err(|e| e.to_string())?;
-        let twist = world
-            .twist_at(&world.pose, Vec2::new(1.0, 0.0))
-            .map_err(|e| e.to_string())?;
-        Ok(twist.omega)
-    };
     let target = -1.0 / rho;
     let (mut lo, mut hi) = (-0.989 * std::f64::consts::FRAC_PI_4, 0.0);
-    if omega_per_speed(lo)? > target {
+    if turn_rate_per_speed(block, lo)? > target {
         return Err(format!(
             "arc radius {rho} mm: tighter than the block can be pushed around"
         ));
     }
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
-        if omega_per_speed(mid)? < target {
+        if turn_rate_per_speed(block, mid)? < target {
             lo = mid;
         } else {
             hi = mid;
@@ -397,14 +477,85 @@ pub fn steady_heading(block: &TableBlock, path: TablePath) -> Result<f64, String
     Ok(0.5 * (lo + hi))
 }
 
+/// The largest |θ| the arm is homed at (rad): 30° inside the ±90° singularity, so that
+/// the tip can still move across the rails at the push speed (ẏ = R cos θ θ̇).
+const HOME_THETA_LIMIT: f64 = 60.0 * std::f64::consts::PI / 180.0;
+
+/// How far off the path the saturated approach carries the block's corner (mm): from the
+/// default start (φ₀ = 20°, d₀ = 20 mm) d rises to 58.6 mm at 10 s before the law turns
+/// the block back (`table_trace path=arc:240`), with 1.4 mm to spare.
+const APPROACH_EXCURSION: f64 = 60.0;
+
+/// Where the rails lie for a run, and the joints the arm is homed at, its tip on the
+/// block's `corner` with the block's diagonal at `heading`: the rails' direction in the
+/// workspace (rad) and the home joints.
+fn rail_placement(
+    config: &TableSimConfig,
+    corner: Vec2,
+    heading: f64,
+) -> Result<(f64, JointPositions), String> {
+    let geometry = config.cartesian.geometry;
+    let start = geometry.prismatic.min + 10.0;
+    let rho = match (config.path, config.arc_rails) {
+        (TablePath::Arc { rho }, ArcRails::Chord) => rho,
+        // Along x, the link along the diagonal (Figs. 3.1, 3.2).
+        _ => {
+            return Ok((
+                0.0,
+                JointPositions {
+                    d: start,
+                    theta: heading,
+                },
+            ));
+        }
+    };
+    // The run covers a sweep α of the clockwise arc from its top (at most the circle);
+    // its chord, from the start to the end, points at −α/2 from +x. With e along the
+    // chord and n across it, a point of the arc at angle a about the centre C lies at
+    // n·C + ρ sin(a − β) across, a − β from π/2 + α/2 to π/2 − α/2: between
+    // n·C + ρ cos(α/2) (the ends) and n·C + ρ (the apex).
+    let alpha = (config.v0 * config.duration / rho).clamp(0.0, std::f64::consts::TAU);
+    let beta = -0.5 * alpha;
+    let along = unit(beta);
+    let across = crate::geometry::perp(along);
+    let centre = Vec2::new(0.0, -rho);
+    let midline = across.dot(&centre) + 0.5 * rho * (1.0 + (0.5 * alpha).cos());
+    let offset = across.dot(&corner) - midline;
+    let reach = geometry.link_length * HOME_THETA_LIMIT.sin();
+    if offset.abs() > reach {
+        return Err(format!(
+            "the {:.0} s run sweeps {:.0}° of the {rho} mm arc: {:.0} mm across the rails, \
+             more than the {} mm link reaches within ±{:.0}° (a shorter run or a longer link)",
+            config.duration,
+            alpha.to_degrees(),
+            offset.abs(),
+            geometry.link_length,
+            HOME_THETA_LIMIT.to_degrees()
+        ));
+    }
+    let theta = (offset / geometry.link_length).asin();
+    // Room behind the start along the rails: the arc runs back behind its start by
+    // ρ(1 − sin(α/2)) when α > π; the saturated approach carries the corner up to
+    // APPROACH_EXCURSION off the path (outward at the start, back along the rails by
+    // sin(α/2) of it; kept whole, since on a tight arc the corner may be off the path
+    // anywhere); and the base must back off by R(1 − cos θ) to bring the tip to where it
+    // started with the link across the rails.
+    let behind = if alpha > std::f64::consts::PI {
+        rho * (1.0 - (0.5 * alpha).sin())
+    } else {
+        0.0
+    };
+    let d = start + behind + APPROACH_EXCURSION + geometry.link_length * (1.0 - theta.cos());
+    Ok((beta, JointPositions { d, theta }))
+}
+
 /// Run an experiment.
 pub fn run_table_experiment(config: &TableSimConfig) -> Result<TableRun, String> {
     let path = path_reference(config.path);
+    let law_delta = config.law_delta_mm()?;
     let plant = match config.path {
-        TablePath::Line => Plant::straight_line(config.v0, config.model_delta),
-        TablePath::Arc { rho } => {
-            Plant::curvilinear(config.v0, config.model_delta, rho, [0.0, -rho])
-        }
+        TablePath::Line => Plant::straight_line(config.v0, law_delta),
+        TablePath::Arc { rho } => Plant::curvilinear(config.v0, law_delta, rho, [0.0, -rho]),
     };
     let steady_phi = steady_heading(&config.block, config.path)?;
     let plant = plant.map_err(|e| e.to_string())?;
@@ -430,13 +581,8 @@ pub fn run_table_experiment(config: &TableSimConfig) -> Result<TableRun, String>
     let position = corner - rotation(angle) * block.contact_local();
     let start = Pose { position, angle };
     let mut world = SlidingWorld::new(block, start).map_err(|e| e.to_string())?;
-    // The testbed's rails run along the x axis (X̂₀ = +x), the link starts along the
-    // block's diagonal near the start of travel (Figs. 3.1, 3.2).
-    let home = crate::arm::kinematics::JointPositions {
-        d: config.cartesian.geometry.prismatic.min + 10.0,
-        theta: heading,
-    };
-    let mut arm = ArmRig::placed(config.cartesian, world.pusher_point(&start), 0.0, home)?;
+    let (rails, home) = rail_placement(config, corner, heading)?;
+    let mut arm = ArmRig::placed(config.cartesian, world.pusher_point(&start), rails, home)?;
     let mut h = 0.0;
     let mut samples = Vec::new();
     let steps = (config.duration / config.control_dt).round() as usize;
@@ -519,5 +665,6 @@ pub fn run_table_experiment(config: &TableSimConfig) -> Result<TableRun, String>
         samples,
         stopped,
         steady_phi,
+        law_delta,
     })
 }

@@ -5,7 +5,9 @@
 //! integrator (from t = 0, through saturation); `table_converge.rs` has the default one.
 
 use reorient::control::Gains;
-use reorient::runtime::table_sim::{TablePath, TableSimConfig, run_table_experiment};
+use reorient::runtime::table_sim::{
+    LawDelta, THESIS_DELTA, TablePath, TableSimConfig, run_table_experiment,
+};
 
 fn gains(k_phi: f64, k_d: f64, k_i: f64) -> Gains {
     Gains {
@@ -24,8 +26,10 @@ fn overshoot(path: TablePath, g: Gains, duration: f64, offset: f64) -> f64 {
             flange_offset_mm: offset,
             ..Default::default()
         },
-        // The listings' integrator: from t = 0, no anti-windup (the thesis's runs).
+        // The listings' integrator: from t = 0, no anti-windup, and the thesis's δ (the
+        // thesis's runs).
         integrator_zone: f64::INFINITY,
+        law_delta: LawDelta::Mm(THESIS_DELTA),
         anti_windup: reorient::control::AntiWindup::Off,
         ..TableSimConfig::default()
     };

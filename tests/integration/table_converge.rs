@@ -1,16 +1,18 @@
-//! Issue 16, item 5: the table testbed converges. Each of the thesis's three line gain
-//! sets (straight-line experiments 1–3 of §4.5) brings the block onto the path and keeps
-//! it there (the curvilinear experiments of §6.5 do not yet within the arm's workspace:
-//! docs/runtime.md); the linearised loops' poles for all six sets are those the thesis
-//! states; `run --scenario table --record FILE` writes a recording that replay
-//! reads back; the peg scenario's flags are refused.
+//! Issue 16, item 5: the table testbed converges. Each of the thesis's six gain sets
+//! (straight-line experiments 1–3 of §4.5, curvilinear experiments 1–3 of §6.5 on the
+//! 240 mm arc) brings the block onto the path and keeps it there in the default run; the
+//! law's δ there is the block's locus distance, checked against its closed form; the
+//! linearised loops' poles for all six sets are those the thesis states; `run --scenario
+//! table --record FILE` writes a recording that replay reads back; the peg scenario's
+//! flags are refused.
 
 use reorient::control::Gains;
 use reorient::control::analysis::closed_loop_poles;
 use reorient::plant::Plant;
 use reorient::runtime::table_sim::{
-    CONVERGENCE, TablePath, TableRun, TableSimConfig, run_table_experiment,
+    CONVERGENCE, TablePath, TableRun, TableSimConfig, locus_distance, run_table_experiment,
 };
+use reorient::world::block::TableBlock;
 
 use super::common::{assert_refused, reorient, reorient_json};
 
@@ -217,6 +219,47 @@ fn line_experiments_converge() {
     for (name, path, g) in &thesis_sets()[..3] {
         assert_converges(name, *path, *g);
     }
+}
+
+#[test]
+fn curve_experiments_converge() {
+    for (name, path, g) in &thesis_sets()[3..] {
+        assert_converges(name, *path, *g);
+    }
+}
+
+/// The uniform block's locus distance against the closed form of the locus's asymptote
+/// (thesis §2.2; `mechanics::locus::Locus::asymptote`): as the pushing angle goes to 0 the
+/// centre of rotation recedes along the line at b + σ²/b from the contact, b the
+/// contact's distance from the centre of pressure along the pure translation line and σ²
+/// the region's variance along it. For a square of side s pushed at a corner, b = s/√2
+/// and σ² = s²/12 (a square's second moment is the same about every axis through its
+/// centre): for s = 50 mm, 35.355 + 5.893 = 41.248 mm. The law's δ by default is this
+/// (`LawDelta::Mechanics`), not the thesis's 35.
+#[test]
+fn the_blocks_locus_distance_is_the_asymptote_b_plus_sigma2_over_b() {
+    for side in [50.0, 30.0, 80.0] {
+        let block = TableBlock {
+            side_mm: side,
+            ..TableBlock::default()
+        };
+        let b = side / std::f64::consts::SQRT_2;
+        let want = b + side * side / 12.0 / b;
+        let delta = locus_distance(&block).unwrap();
+        println!(
+            "side {side} mm: δ {delta:.6} mm, b + σ²/b {want:.6} mm, relative {:.1e}",
+            (delta - want) / want
+        );
+        // The extrapolated small-angle quotient: O(h⁴) at h = 1° and the twist solver's
+        // tolerance; measured −4.8e-10 relative for all three sides, claimed to 1e-9.
+        assert!(
+            (delta - want).abs() <= 1e-9 * want,
+            "side {side}: δ {delta} mm, the closed form {want} mm"
+        );
+    }
+    let delta = TableSimConfig::default().law_delta_mm().unwrap();
+    // 35.355 + 5.893 = 41.2479 to the four decimals printed above.
+    assert!((delta - 41.2479).abs() < 0.5e-4, "default law δ {delta}");
 }
 
 #[test]
