@@ -155,7 +155,7 @@ fn convergence_table() -> Result<(), Box<dyn std::error::Error>> {
 /// by the mechanics (41.25 mm, the default): with 35 mm the feed-forward misses the
 /// steady state and only the slow integral closes the offset; right, the three curve sets
 /// in the default run: experiment 3 (k_φ = −20) is overdamped, its slow mode
-/// (−0.046 /s for δ = 41.25, ρ = 240) bringing it within 1 mm only at 79 s.
+/// (−0.047 /s for δ = 41.25, ρ = 240) bringing it within 1 mm only at 79 s.
 fn compare(
     file: &str,
     line_gains: Gains,

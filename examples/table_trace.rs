@@ -5,7 +5,7 @@
 //! Run: cargo run --release --example table_trace -- [path=line|arc:RHO]
 //!      [gains=K_PHI,K_D,K_I] [duration=S] [zone=MM|inf] [windup=off|conditional]
 //!      [delta=MM|mechanics] [place=chord|tangent] [phi0=DEG] [d0=MM] [rails=MM]
-//!      [link=MM] [every=S]
+//!      [link=MM] [offset=MM] [every=S]
 
 use reorient::control::{AntiWindup, Gains};
 use reorient::runtime::table_sim::{
@@ -57,6 +57,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "d0" => config.d0 = value.parse()?,
             "rails" => config.cartesian.geometry.prismatic.max = value.parse()?,
             "link" => config.cartesian.geometry.link_length = value.parse()?,
+            "offset" => config.block.flange_offset_mm = value.parse()?,
             "every" => every = value.parse()?,
             _ => return Err(format!("unknown key `{key}`").into()),
         }

@@ -477,8 +477,9 @@ pub fn steady_heading(block: &TableBlock, path: TablePath) -> Result<f64, String
     Ok(0.5 * (lo + hi))
 }
 
-/// The largest |θ| the arm is homed at (rad): 30° inside the ±90° singularity, so that
-/// the tip can still move across the rails at the push speed (ẏ = R cos θ θ̇).
+/// The largest |θ| the rails' placement lets an arc need (rad): 30° inside the ±90°
+/// singularity, so that the tip can still move across the rails at the push speed
+/// (ẏ = R cos θ θ̇).
 const HOME_THETA_LIMIT: f64 = 60.0 * std::f64::consts::PI / 180.0;
 
 /// How far off the path the saturated approach carries the block's corner (mm): from the
@@ -521,14 +522,16 @@ fn rail_placement(
     let centre = Vec2::new(0.0, -rho);
     let midline = across.dot(&centre) + 0.5 * rho * (1.0 + (0.5 * alpha).cos());
     let offset = across.dot(&corner) - midline;
+    // The farthest the tip strays from the rails: the start or the apex, at ρ(1 − cos(α/2))/2.
+    let extent = offset.abs().max(0.5 * rho * (1.0 - (0.5 * alpha).cos()));
     let reach = geometry.link_length * HOME_THETA_LIMIT.sin();
-    if offset.abs() > reach {
+    if extent > reach {
         return Err(format!(
             "the {:.0} s run sweeps {:.0}° of the {rho} mm arc: {:.0} mm across the rails, \
              more than the {} mm link reaches within ±{:.0}° (a shorter run or a longer link)",
             config.duration,
-            alpha.to_degrees(),
-            offset.abs(),
+            (config.v0 * config.duration / rho).to_degrees(),
+            extent,
             geometry.link_length,
             HOME_THETA_LIMIT.to_degrees()
         ));

@@ -262,6 +262,20 @@ fn the_blocks_locus_distance_is_the_asymptote_b_plus_sigma2_over_b() {
     assert!((delta - 41.2479).abs() < 0.5e-4, "default law δ {delta}");
 }
 
+/// A run on an arc longer than the rig's link can follow is refused before it starts,
+/// with the reason: 200 s on the 240 mm arc sweeps more than the circle, ±260 mm about the
+/// rails' best line, past the 250 mm link's reach within ±60°.
+#[test]
+fn an_arc_beyond_the_arms_reach_is_refused_with_the_reason() {
+    let config = TableSimConfig {
+        duration: 200.0,
+        ..TableSimConfig::for_path(TablePath::Arc { rho: 240.0 })
+    };
+    let error = run_table_experiment(&config).unwrap_err();
+    assert!(error.contains("link reaches"), "{error}");
+    assert!(error.contains("260 mm across"), "{error}");
+}
+
 #[test]
 fn the_default_run_converges_and_its_recording_replays() {
     let dir = tempfile::tempdir().unwrap();
