@@ -22,7 +22,7 @@ use reorient::runtime::settings::RunSettings;
 use reorient::runtime::step::{PushCounts, RunSummary};
 use reorient::runtime::supervisor::MAX_TIME_LIMIT_S;
 use reorient::runtime::table_sim::{
-    CONVERGENCE, TablePath, TableRun, TableSimConfig, run_table_experiment,
+    CONVERGENCE, LawDelta, THESIS_DELTA, TablePath, TableRun, TableSimConfig, run_table_experiment,
 };
 use reorient::scan::sim::SimConfig;
 use reorient::tactile::calibration::{Calibration, load_calibration};
@@ -129,6 +129,10 @@ pub struct RunArgs {
         allow_hyphen_values = true
     )]
     pub path: String,
+    /// The table scenario's law δ: `mechanics` (the block's locus distance, 41.25 mm for
+    /// the 50 mm block; default), `thesis` (35 mm) or a value in mm.
+    #[arg(long, value_name = "mechanics|thesis|MM", allow_hyphen_values = true)]
+    pub law_delta: Option<String>,
     /// Print the summary and no dashboard. Without it the run opens in the dashboard
     /// (peg scenario, sim backends; the keys are in `reorient dashboard --help`).
     #[arg(long)]
@@ -171,6 +175,10 @@ pub fn run(args: &RunArgs) -> anyhow::Result<bool> {
         bail!("--speed must be positive, got {speed}");
     }
     match args.scenario {
+        ScenarioArg::Peg if args.law_delta.is_some() => bail!(
+            "--law-delta belongs to the table scenario (`--scenario table`): the peg \
+             scenario does not use it"
+        ),
         ScenarioArg::Peg => run_peg(args),
         ScenarioArg::Table => run_table(args),
     }
@@ -638,6 +646,23 @@ fn table_path(text: &str) -> anyhow::Result<TablePath> {
     Ok(TablePath::Arc { rho })
 }
 
+/// `--law-delta`: `mechanics`, `thesis` or a δ in (0, 10000] mm.
+fn law_delta(text: &str) -> anyhow::Result<LawDelta> {
+    match text {
+        "mechanics" => Ok(LawDelta::Mechanics),
+        "thesis" => Ok(LawDelta::Mm(THESIS_DELTA)),
+        _ => {
+            let delta = finite_number(text).map_err(|e| {
+                anyhow!("--law-delta `{text}`: mechanics, thesis or a δ in mm ({e})")
+            })?;
+            if !(delta > 0.0 && delta <= 1e4) {
+                bail!("--law-delta {delta}: δ must be in (0, 10000] mm");
+            }
+            Ok(LawDelta::Mm(delta))
+        }
+    }
+}
+
 /// Flags of the peg scenario that the table scenario has no use for: it is refused
 /// with the flag's name rather than silently ignored.
 fn refuse_peg_flags(args: &RunArgs) -> anyhow::Result<()> {
@@ -731,6 +756,9 @@ fn run_table(args: &RunArgs) -> anyhow::Result<bool> {
     let mut config = TableSimConfig::for_path(table_path(&args.path)?);
     if let Some(text) = &args.gains {
         config.gains = flag_gains(text)?;
+    }
+    if let Some(text) = &args.law_delta {
+        config.law_delta = law_delta(text)?;
     }
     if let Some(limit) = time_limit(args)? {
         config.duration = limit;

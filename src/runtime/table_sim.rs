@@ -41,7 +41,7 @@ pub enum LawDelta {
     Mm(f64),
 }
 
-/// The thesis's δ for its block (§4.4, §6.4): 35 mm.
+/// The thesis's δ for its block: 35 mm (§4.4, "δ is 35 units"; the listings' `#define DELTA 35`).
 pub const THESIS_DELTA: f64 = 35.0;
 
 /// Where the arm's rails lie for a run along an arc (along the line they run along the

@@ -316,6 +316,40 @@ fn the_default_run_converges_and_its_recording_replays() {
     assert_eq!(again.status.code(), Some(2));
 }
 
+/// `--law-delta thesis` reproduces the thesis's law on the arc: curve 1 ends about
+/// 1.6 mm off after the default 100 s (docs/runtime.md), exit 1; a bad δ is refused
+/// naming it; the flag is refused in the peg scenario.
+#[test]
+fn the_thesis_delta_is_selectable_and_misses_the_arc() {
+    let out = reorient(&[
+        "run",
+        "--headless",
+        "--scenario",
+        "table",
+        "--path",
+        "arc:240",
+        "--gains",
+        "-10,-0.1,-0.001",
+        "--law-delta",
+        "thesis",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("before converging"), "{text}");
+    for bad in ["0", "-3", "nan", "huge"] {
+        let args = [
+            "run",
+            "--headless",
+            "--scenario",
+            "table",
+            "--law-delta",
+            bad,
+        ];
+        assert_refused(&args, "--law-delta");
+    }
+    assert_refused(&["run", "--headless", "--law-delta", "35"], "--law-delta");
+}
+
 #[test]
 fn peg_flags_are_refused_with_their_name() {
     for (flag, value) in [
