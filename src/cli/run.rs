@@ -22,7 +22,8 @@ use reorient::runtime::settings::RunSettings;
 use reorient::runtime::step::{PushCounts, RunSummary};
 use reorient::runtime::supervisor::MAX_TIME_LIMIT_S;
 use reorient::runtime::table_sim::{
-    CONVERGENCE, LawDelta, THESIS_DELTA, TablePath, TableRun, TableSimConfig, run_table_experiment,
+    ArcRails, CONVERGENCE, LawDelta, THESIS_DELTA, TablePath, TableRun, TableSimConfig,
+    run_table_experiment,
 };
 use reorient::scan::sim::SimConfig;
 use reorient::tactile::calibration::{Calibration, load_calibration};
@@ -716,6 +717,11 @@ fn table_metadata(config: &TableSimConfig, law_delta: f64) -> anyhow::Result<Met
         "integrator_zone_mm": config.integrator_zone,
         "block_side_mm": config.block.side_mm,
         "flange_offset_mm": config.block.flange_offset_mm,
+        "link_length_mm": config.cartesian.geometry.link_length,
+        "arc_rails": match config.arc_rails {
+            ArcRails::Chord => "chord",
+            ArcRails::Tangent => "tangent",
+        },
     });
     Metadata::new()
         .with_json("config", &value)
