@@ -427,9 +427,10 @@ fn turn_rate_per_speed(block: &TableBlock, phi: f64) -> Result<f64, String> {
 
 /// The block's locus distance δ by the exact mechanics (mm): the δ of the plant's
 /// φ̇ = −(V/δ) θ (eq. 2.23), the small-angle limit of θ/(ω/V) for a push at θ from the
-/// diagonal (here the diagonal at φ = −θ from the push). φ/ω(φ) is even in φ for the
-/// block's symmetric region (δ + c φ² + …), so the two quotients at φ = 1° and 0.5°
-/// extrapolate to φ → 0 by Richardson's rule, (4 δ(h/2) − δ(h))/3, leaving O(h⁴).
+/// diagonal (here the diagonal at φ = −θ from the push). φ/ω(φ) is even in φ for a
+/// region symmetric about the diagonal, as the uniform block's (δ + c φ² + …), so the two
+/// quotients at φ = 1° and 0.5° extrapolate to φ → 0 by Richardson's rule,
+/// (4 δ(h/2) − δ(h))/3, leaving O(h⁴) (O(h) for a lopsided pressure).
 pub fn locus_distance(block: &TableBlock) -> Result<f64, String> {
     let quotient = |phi: f64| -> Result<f64, String> {
         let omega = turn_rate_per_speed(block, phi)?;
@@ -480,19 +481,20 @@ pub fn steady_heading(block: &TableBlock, path: TablePath) -> Result<f64, String
 /// The largest |θ| the rails' placement lets an arc need (rad): 30° inside the ±90°
 /// singularity, so that the tip can still move across the rails at the push speed
 /// (ẏ = R cos θ θ̇).
-const HOME_THETA_LIMIT: f64 = 60.0 * std::f64::consts::PI / 180.0;
+const ARC_THETA_LIMIT: f64 = 60.0 * std::f64::consts::PI / 180.0;
 
 /// How far off the path the saturated approach carries the block's corner (mm): from the
 /// default start (φ₀ = 20°, d₀ = 20 mm) d rises to 58.6 mm at 10 s before the law turns
 /// the block back (`table_trace path=arc:240`), with 1.4 mm to spare.
 const APPROACH_EXCURSION: f64 = 60.0;
 
-/// Where the rails lie for a run, and the joints the arm is homed at, its tip on the
-/// block's `corner` with the block's diagonal at `heading`: the rails' direction in the
-/// workspace (rad) and the home joints.
+/// Where the rails lie for a run, and the joints the arm is homed at, its `tip` on the
+/// block's pushed corner (the encoder shaft, behind the corner by any flange offset) with
+/// the block's diagonal at `heading`: the rails' direction in the workspace (rad) and the
+/// home joints.
 fn rail_placement(
     config: &TableSimConfig,
-    corner: Vec2,
+    tip: Vec2,
     heading: f64,
 ) -> Result<(f64, JointPositions), String> {
     let geometry = config.cartesian.geometry;
@@ -521,10 +523,10 @@ fn rail_placement(
     let across = crate::geometry::perp(along);
     let centre = Vec2::new(0.0, -rho);
     let midline = across.dot(&centre) + 0.5 * rho * (1.0 + (0.5 * alpha).cos());
-    let offset = across.dot(&corner) - midline;
+    let offset = across.dot(&tip) - midline;
     // The farthest the tip strays from the rails: the start or the apex, at ρ(1 − cos(α/2))/2.
     let extent = offset.abs().max(0.5 * rho * (1.0 - (0.5 * alpha).cos()));
-    let reach = geometry.link_length * HOME_THETA_LIMIT.sin();
+    let reach = geometry.link_length * ARC_THETA_LIMIT.sin();
     if extent > reach {
         return Err(format!(
             "the {:.0} s run sweeps {:.0}° of the {rho} mm arc: {:.0} mm across the rails, \
@@ -533,7 +535,7 @@ fn rail_placement(
             (config.v0 * config.duration / rho).to_degrees(),
             extent,
             geometry.link_length,
-            HOME_THETA_LIMIT.to_degrees()
+            ARC_THETA_LIMIT.to_degrees()
         ));
     }
     let theta = (offset / geometry.link_length).asin();
@@ -584,8 +586,9 @@ pub fn run_table_experiment(config: &TableSimConfig) -> Result<TableRun, String>
     let position = corner - rotation(angle) * block.contact_local();
     let start = Pose { position, angle };
     let mut world = SlidingWorld::new(block, start).map_err(|e| e.to_string())?;
-    let (rails, home) = rail_placement(config, corner, heading)?;
-    let mut arm = ArmRig::placed(config.cartesian, world.pusher_point(&start), rails, home)?;
+    let tip = world.pusher_point(&start);
+    let (rails, home) = rail_placement(config, tip, heading)?;
+    let mut arm = ArmRig::placed(config.cartesian, tip, rails, home)?;
     let mut h = 0.0;
     let mut samples = Vec::new();
     let steps = (config.duration / config.control_dt).round() as usize;
