@@ -21,11 +21,14 @@ use reorient::runtime::scenario::{Scenario, Sensing};
 use reorient::runtime::settings::RunSettings;
 use reorient::runtime::step::{PushCounts, RunSummary};
 use reorient::runtime::supervisor::MAX_TIME_LIMIT_S;
-use reorient::runtime::table_sim::{CONVERGENCE, TablePath, TableSimConfig, run_table_experiment};
+use reorient::runtime::table_sim::{
+    ArcRails, CONVERGENCE, LawDelta, THESIS_DELTA, TablePath, TableRun, TableSimConfig,
+    run_table_experiment,
+};
 use reorient::scan::sim::SimConfig;
 use reorient::tactile::calibration::{Calibration, load_calibration};
 use reorient::telemetry::StopReason;
-use reorient::telemetry::{Telemetry, TelemetryBus};
+use reorient::telemetry::TelemetryBus;
 use reorient_sensor::emulator::faults::FaultSpec;
 use serde::Serialize;
 
@@ -127,6 +130,10 @@ pub struct RunArgs {
         allow_hyphen_values = true
     )]
     pub path: String,
+    /// The table scenario's law δ: `mechanics` (the block's locus distance, 41.25 mm for
+    /// the 50 mm block; default), `thesis` (35 mm) or a value in mm.
+    #[arg(long, value_name = "mechanics|thesis|MM", allow_hyphen_values = true)]
+    pub law_delta: Option<String>,
     /// Print the summary and no dashboard. Without it the run opens in the dashboard
     /// (peg scenario, sim backends; the keys are in `reorient dashboard --help`).
     #[arg(long)]
@@ -136,7 +143,7 @@ pub struct RunArgs {
     pub json: bool,
     /// End the run after this many simulated seconds, in (0, 86400] (peg: the supervisor's
     /// time limit, default 300; table: the experiment's length, default 120 on the line,
-    /// 30 on an arc).
+    /// 100 on an arc).
     #[arg(long, value_name = "S", value_parser = finite_number, allow_hyphen_values = true)]
     pub time_limit: Option<f64>,
     /// Pace the headless run: simulated seconds per wall second (default: as fast as
@@ -169,6 +176,10 @@ pub fn run(args: &RunArgs) -> anyhow::Result<bool> {
         bail!("--speed must be positive, got {speed}");
     }
     match args.scenario {
+        ScenarioArg::Peg if args.law_delta.is_some() => bail!(
+            "--law-delta belongs to the table scenario (`--scenario table`): the peg \
+             scenario does not use it"
+        ),
         ScenarioArg::Peg => run_peg(args),
         ScenarioArg::Table => run_table(args),
     }
@@ -646,6 +657,23 @@ fn table_path(text: &str) -> anyhow::Result<TablePath> {
     Ok(TablePath::Arc { rho })
 }
 
+/// `--law-delta`: `mechanics`, `thesis` or a δ in (0, 10000] mm.
+fn law_delta(text: &str) -> anyhow::Result<LawDelta> {
+    match text {
+        "mechanics" => Ok(LawDelta::Mechanics),
+        "thesis" => Ok(LawDelta::Mm(THESIS_DELTA)),
+        _ => {
+            let delta = finite_number(text).map_err(|e| {
+                anyhow!("--law-delta `{text}`: mechanics, thesis or a δ in mm ({e})")
+            })?;
+            if !(delta > 0.0 && delta <= 1e4) {
+                bail!("--law-delta {delta}: δ must be in (0, 10000] mm");
+            }
+            Ok(LawDelta::Mm(delta))
+        }
+    }
+}
+
 /// Flags of the peg scenario that the table scenario has no use for: it is refused
 /// with the flag's name rather than silently ignored.
 fn refuse_peg_flags(args: &RunArgs) -> anyhow::Result<()> {
@@ -679,7 +707,7 @@ fn refuse_peg_flags(args: &RunArgs) -> anyhow::Result<()> {
 }
 
 /// The table run's settings as the recording's metadata.
-fn table_metadata(config: &TableSimConfig) -> anyhow::Result<Metadata> {
+fn table_metadata(config: &TableSimConfig, law_delta: f64) -> anyhow::Result<Metadata> {
     let path = match config.path {
         TablePath::Line => serde_json::json!({"kind": "line"}),
         TablePath::Arc { rho } => serde_json::json!({"kind": "arc", "rho_mm": rho}),
@@ -689,7 +717,7 @@ fn table_metadata(config: &TableSimConfig) -> anyhow::Result<Metadata> {
         "scenario": "table",
         "path": path,
         "gains": [g.k_phi, g.k_d, g.k_i.unwrap_or(0.0)],
-        "model_delta_mm": config.model_delta,
+        "model_delta_mm": law_delta,
         "v0_mm_s": config.v0,
         "saturation_deg": config.saturation.to_degrees(),
         "phi0_deg": config.phi0.to_degrees(),
@@ -699,6 +727,11 @@ fn table_metadata(config: &TableSimConfig) -> anyhow::Result<Metadata> {
         "integrator_zone_mm": config.integrator_zone,
         "block_side_mm": config.block.side_mm,
         "flange_offset_mm": config.block.flange_offset_mm,
+        "link_length_mm": config.cartesian.geometry.link_length,
+        "arc_rails": match config.arc_rails {
+            ArcRails::Chord => "chord",
+            ArcRails::Tangent => "tangent",
+        },
     });
     Metadata::new()
         .with_json("config", &value)
@@ -710,15 +743,16 @@ fn record_table(
     path: &std::path::Path,
     force: bool,
     config: &TableSimConfig,
-    records: &[Telemetry],
+    run: &TableRun,
     json: bool,
 ) -> anyhow::Result<()> {
-    let metadata = table_metadata(config)?;
+    let metadata = table_metadata(config, run.law_delta)?;
+    let records = run.telemetry(config);
     let mut bus = TelemetryBus::new();
     // Room for every record: the run is already computed, nothing need be dropped.
     let subscriber = bus.subscribe(records.len() + 1);
     let handle = start(path, force, &metadata, &[], subscriber)?;
-    for record in records {
+    for record in &records {
         bus.publish(record);
     }
     // The stream ends with the bus: the recorder writes everything, then closes the file.
@@ -739,6 +773,9 @@ fn run_table(args: &RunArgs) -> anyhow::Result<bool> {
     if let Some(text) = &args.gains {
         config.gains = flag_gains(text)?;
     }
+    if let Some(text) = &args.law_delta {
+        config.law_delta = law_delta(text)?;
+    }
     if let Some(limit) = time_limit(args)? {
         config.duration = limit;
     }
@@ -747,13 +784,7 @@ fn run_table(args: &RunArgs) -> anyhow::Result<bool> {
         bail!("the table run produced no samples");
     };
     if let Some(path) = &args.record {
-        record_table(
-            path,
-            args.force,
-            &config,
-            &run.telemetry(&config),
-            args.json,
-        )?;
+        record_table(path, args.force, &config, &run, args.json)?;
     }
     let reached = run.converged(&CONVERGENCE);
     let within_since = run.within_since(&CONVERGENCE);
