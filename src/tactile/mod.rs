@@ -26,6 +26,7 @@
 //! Units: millimetres and radians; no I/O (file reading lives in `cli/`: the modules here
 //! take bytes and text).
 
+pub mod boundary_flips;
 pub mod calibration;
 pub mod cleanup;
 pub mod edges;

@@ -15,8 +15,10 @@
 //! So: clean the image, take the moments; centre the moments' footprint in the preimage
 //! of the boundary taxels ([`super::preimage`]: the posterior-mean footprint of all that
 //! reproduce the frame), which on a clean frame is the estimate with no fit at all; on a
-//! noisy frame (no footprint reproduces every taxel) fit the model from the moments and
-//! centre it in the preimage of the taxels it explains. Only if neither explains the
+//! noisy frame (no footprint reproduces every taxel) first undo its isolated flips beside
+//! the patch ([`super::boundary_flips`]) and centre in the preimage of that frame if
+//! some footprint reproduces it, else fit the model from the moments and centre it in
+//! the preimage of the taxels it explains. Only if neither explains the
 //! frame, vote in a Hough window about the moments' axis when the patch is elongated
 //! (else over all angles), pair the sides and model from the Hough footprint; use that
 //! model if it explains the image, else the Hough pairing, else the moments. (With
@@ -34,14 +36,15 @@ use std::f64::consts::PI;
 
 use crate::geometry::Vec2;
 
+use super::boundary_flips::repair_boundary_flips;
 use super::cleanup::clean_contact_image;
 use super::edges::centre_difference_edges;
 use super::footprint::Footprint;
 use super::hough::{HoughConfig, hough_lines};
-use super::image::{ContactImage, PAD_PITCH_MM, TAXEL_COUNT};
+use super::image::{ContactImage, PAD_PITCH_MM, TAXEL_COUNT, band_radius, boundary_band};
 use super::line_fit::{axis_angle_difference, wrap_axis_angle};
 use super::moments::{ImageMoments, image_moments};
-use super::preimage::{PreimageConfig, Reproduce, centre_in_preimage};
+use super::preimage::{PreimageConfig, Reproduce, WidthPrior, centre_in_preimage};
 use super::sides::{PairingConfig, PegSides, pair_peg_sides};
 use super::strip_fit::{StripFitConfig, fit_strip, with_visible_ends};
 use super::width::{WidthLearner, WidthLearnerConfig};
@@ -81,8 +84,12 @@ pub enum PoseMethod {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PoseConfig {
     pub method: PoseMethod,
-    /// The peg's width (mm), if known: a prior for the pairing, held fixed in the fit.
+    /// The peg's width (mm), if known: a prior on the free estimate's preimage
+    /// ([`estimate_pose`]).
     pub peg_width: Option<f64>,
+    /// How far (mm) the true width may be from [`Self::peg_width`], or from a learned
+    /// width: the prior is uniform over that range.
+    pub peg_width_tolerance: f64,
     pub hough: HoughConfig,
     pub pairing: PairingConfig,
     pub strip: StripFitConfig,
@@ -101,11 +108,15 @@ pub struct PoseConfig {
     pub report_hough: bool,
 }
 
+/// The default [`PoseConfig::peg_width_tolerance`] (mm).
+pub const WIDTH_TOLERANCE_MM: f64 = 0.02;
+
 impl Default for PoseConfig {
     fn default() -> Self {
         Self {
             method: PoseMethod::Fused,
             peg_width: None,
+            peg_width_tolerance: WIDTH_TOLERANCE_MM,
             hough: HoughConfig::default(),
             pairing: PairingConfig::default(),
             strip: StripFitConfig::default(),
@@ -159,7 +170,45 @@ pub struct ContactPose {
 }
 
 /// The pose of the peg in one frame, without memory of earlier frames.
+///
+/// With [`PoseConfig::peg_width`] given (and the fused method), the width is a prior: the
+/// frame is estimated with the width free and that estimate's preimage is then
+/// conditioned on the width where the frame allows it ([`condition_on_width`]).
 pub fn estimate_pose(image: &ContactImage, config: &PoseConfig) -> Result<ContactPose, NoPose> {
+    let prior = config.peg_width.map(|centre| WidthPrior {
+        centre,
+        tolerance: config.peg_width_tolerance,
+    });
+    let poses = estimate_pose_with_prior(image, config, prior)?;
+    Ok(poses.with_prior.unwrap_or(poses.free))
+}
+
+/// A frame's pose with the width free, and conditioned on a width prior when there is
+/// one and the frame is consistent with it.
+#[derive(Debug, Clone, PartialEq)]
+struct PriorPoses {
+    free: ContactPose,
+    with_prior: Option<ContactPose>,
+}
+
+/// The frame's pose with the width free and, when `prior` is given and the method is
+/// fused, the same preimage conditioned on the width `prior`.
+///
+/// Why the prior is applied after the free estimate and not through it: estimated
+/// through the prior (seeded at the prior's width, the fit holding it fixed, the
+/// preimage cut at it), a frame whose taxels the prior's footprint does not reproduce
+/// exactly — a corner taxel the seed's ends misplace, a flipped taxel beside a side —
+/// is forced to that width by the fit, and the posterior is taken over a different set
+/// of taxels, grouped about a different seed, than the free estimate's. The prior then
+/// moved the angle of frames it said nothing about (docs/tactile.md, "Width prior").
+/// Conditioning the free estimate's own preimage on the width is the Bayes update: it
+/// changes nothing where the frame contradicts the width (the conditioned preimage is
+/// empty) and otherwise only narrows a posterior that already holds the truth.
+fn estimate_pose_with_prior(
+    image: &ContactImage,
+    config: &PoseConfig,
+    prior: Option<WidthPrior>,
+) -> Result<PriorPoses, NoPose> {
     let cleaned = clean_contact_image(image).image;
     check_contact(&cleaned, config)?;
     let moments = image_moments(&cleaned).ok_or(NoPose::NoContact)?;
@@ -169,21 +218,32 @@ pub fn estimate_pose(image: &ContactImage, config: &PoseConfig) -> Result<Contac
         hough_sides(&cleaned, &moments, config)
             .and_then(|s| pose_from_sides(&cleaned, &s, &moments_pose))
     };
+    let alone = |pose: ContactPose| PriorPoses {
+        free: pose,
+        with_prior: None,
+    };
     match config.method {
-        PoseMethod::Moments => return Ok(moments_pose),
-        PoseMethod::Hough => return Ok(hough_pose().unwrap_or(moments_pose)),
+        PoseMethod::Moments => return Ok(alone(moments_pose)),
+        PoseMethod::Hough => return Ok(alone(hough_pose().unwrap_or(moments_pose))),
         PoseMethod::Fused => {}
     }
+    // The free estimate needs no width; the Hough fallback's pairing does not get one
+    // either, so that without a consistent prior the pose is the free one exactly.
+    let free_config;
+    let config = if config.peg_width.is_some() {
+        free_config = PoseConfig {
+            peg_width: None,
+            ..config.clone()
+        };
+        &free_config
+    } else {
+        config
+    };
     // The model from the moments' footprint first: on an elongated patch the moments'
     // axis is within a few degrees even when clipped, which the preimage search and the
     // fit both reach, and then the Hough transform (a third of the pose's time) is not
     // needed. Failing that (a short or odd patch), the model from the Hough footprint.
-    let from_moments = centred_model_fit(
-        &cleaned,
-        &moments,
-        &moments_footprint(&moments, config.peg_width),
-        config,
-    );
+    let from_moments = centred_model_fit(&cleaned, &moments, &moments_footprint(&moments), config);
     let hough = (from_moments.is_none() || config.report_hough)
         .then(hough_pose)
         .flatten();
@@ -193,16 +253,55 @@ pub fn estimate_pose(image: &ContactImage, config: &PoseConfig) -> Result<Contac
     });
     let hough_angle = hough.as_ref().and_then(|h| h.hough_angle);
     let hough_sides = hough.as_ref().and_then(|h| h.sides.clone());
+    let conditioned = model
+        .zip(prior)
+        .and_then(|(m, width)| condition_on_width(&cleaned, &m, width, config));
     let fused = match (&model, hough) {
         (Some(m), _) => pose_from_model(m, moments_pose.clone()),
         (None, Some(h)) => h,
         (None, None) => moments_pose,
     };
-    Ok(ContactPose {
+    let free = ContactPose {
         model_angle: model.map(|m| wrap_axis_angle(m.footprint.axis_angle)),
         hough_angle,
         sides: hough_sides,
         ..fused
+    };
+    let with_prior = conditioned.map(|c| ContactPose {
+        model_angle: Some(wrap_axis_angle(c.footprint.axis_angle)),
+        ..pose_from_model(&c, free.clone())
+    });
+    Ok(PriorPoses { free, with_prior })
+}
+
+/// The free model estimate's preimage conditioned on the width `width`: the same taxels
+/// (every boundary taxel when the estimate reproduces the frame, else those its fit
+/// explains), grouped about the same footprint, with b₋ = b₊ − `width`. `None` where no
+/// footprint of that width within the preimage's search window reproduces those taxels:
+/// the frame contradicts the prior, and the free estimate stands.
+fn condition_on_width(
+    cleaned: &ContactImage,
+    free: &ModelEstimate,
+    width: WidthPrior,
+    config: &PoseConfig,
+) -> Option<ModelEstimate> {
+    let reproduce = if free.exact {
+        Reproduce::All
+    } else {
+        Reproduce::Explained
+    };
+    let centred = centre_in_preimage(
+        cleaned,
+        &free.basis,
+        Some(width),
+        reproduce,
+        &config.preimage,
+    )?;
+    Some(ModelEstimate {
+        footprint: centred.footprint,
+        angle_spread: centred.angle_spread,
+        exact: free.exact && centred.reproduces_all,
+        ..*free
     })
 }
 
@@ -235,6 +334,9 @@ struct ModelEstimate {
     angle_spread: f64,
     /// Whether the footprint is the centroid of a preimage of every boundary taxel.
     exact: bool,
+    /// The footprint the preimage's taxels were grouped about (and, when not exact,
+    /// classified by): the one a width prior conditions the same preimage from.
+    basis: Footprint,
 }
 
 /// The model's footprint from `seed` (ends set from the patch), if it explains the
@@ -247,16 +349,33 @@ fn centred_model_fit(
     seed: &Footprint,
     config: &PoseConfig,
 ) -> Option<ModelEstimate> {
+    let rough_seed = *seed;
     let seed = with_visible_ends(cleaned, seed);
+    // The width is free here: a prior is applied afterwards (`condition_on_width`).
     let centre = |footprint: &Footprint, reproduce| {
-        centre_in_preimage(
-            cleaned,
-            footprint,
-            config.peg_width,
-            reproduce,
-            &config.preimage,
-        )
+        centre_in_preimage(cleaned, footprint, None, reproduce, &config.preimage)
     };
+    // A noisy frame whose flips beside the patch are isolated (`boundary_flips`) is the
+    // frame with those taxels undone: when some footprint reproduces all of that one,
+    // its preimage's centroid is the estimate, at the cost of a clean frame and with no
+    // fit. Its footprint misclassifies the flips, so a width prior conditions the
+    // preimage of the taxels it explains (`Reproduce::Explained`): the flips left out.
+    if let Some((repaired, flips)) = repair_boundary_flips(cleaned, &seed) {
+        let seed = with_visible_ends(&repaired, &rough_seed);
+        let centred = centre_in_preimage(&repaired, &seed, None, Reproduce::All, &config.preimage)
+            .filter(|c| plausible_footprint(&c.footprint, moments, config));
+        if let Some(c) = centred {
+            let band = boundary_band(&repaired.row_masks(), band_radius(config.preimage.band));
+            let band_taxels: u32 = band.iter().map(|m| m.count_ones()).sum();
+            return Some(ModelEstimate {
+                footprint: c.footprint,
+                misfit_share: flips as f64 / f64::from(band_taxels.max(1)),
+                angle_spread: c.angle_spread,
+                exact: false,
+                basis: c.footprint,
+            });
+        }
+    }
     let exact = centre(&seed, Reproduce::All);
     if let Some(exact) = exact.filter(|c| plausible_footprint(&c.footprint, moments, config)) {
         // Every taxel but the corners is reproduced: nothing is misclassified there.
@@ -265,6 +384,7 @@ fn centred_model_fit(
             misfit_share: 0.0,
             angle_spread: exact.angle_spread,
             exact: true,
+            basis: seed,
         });
     }
     // No footprint near the seed reproduced every taxel: a noisy frame, whose preimage
@@ -274,7 +394,7 @@ fn centred_model_fit(
     } else {
         Reproduce::AllElseExplained
     };
-    let fit = fit_strip(cleaned, &seed, config.peg_width, &config.strip)?;
+    let fit = fit_strip(cleaned, &seed, None, &config.strip)?;
     let misfit_share = fit.misclassified as f64 / fit.boundary_taxels.max(1) as f64;
     let explains = fit.boundary_taxels > 0
         && misfit_share <= config.max_misfit_share
@@ -291,6 +411,7 @@ fn centred_model_fit(
         misfit_share,
         angle_spread,
         exact,
+        basis: fit.footprint,
     })
 }
 
@@ -377,13 +498,13 @@ fn pose_from_sides(
     })
 }
 
-/// A footprint from the moments: centroid, principal axis, equivalent width (or the
-/// known one), ends to be set from the patch.
-fn moments_footprint(moments: &ImageMoments, known_width: Option<f64>) -> Footprint {
+/// A footprint from the moments: centroid, principal axis, equivalent width, ends to be
+/// set from the patch.
+fn moments_footprint(moments: &ImageMoments) -> Footprint {
     let mut f = Footprint {
         axis_angle: moments.axis_angle(),
         offset: 0.0,
-        width: known_width.unwrap_or_else(|| moments.equivalent_rectangle().0),
+        width: moments.equivalent_rectangle().0,
         lo: None,
         hi: None,
     };
@@ -391,16 +512,15 @@ fn moments_footprint(moments: &ImageMoments, known_width: Option<f64>) -> Footpr
     f
 }
 
-/// Whether a model footprint is plausible: a width in the pairing's range (or the known
-/// one), and (on an elongated patch, whose moments axis is good to a few degrees even
-/// when clipped) an axis near the moments' axis.
+/// Whether a (free-width) model footprint is plausible: a width in the pairing's range,
+/// and (on an elongated patch, whose moments axis is good to a few degrees even when
+/// clipped) an axis near the moments' axis.
 fn plausible_footprint(footprint: &Footprint, moments: &ImageMoments, config: &PoseConfig) -> bool {
     let off_axis = axis_angle_difference(footprint.axis_angle, moments.axis_angle()).abs();
     let agrees =
         moments.eccentricity() < config.seed_eccentricity || off_axis <= config.seed_window;
-    let plausible = (config.pairing.min_width..=config.pairing.max_width)
-        .contains(&footprint.width)
-        || config.peg_width.is_some();
+    let plausible =
+        (config.pairing.min_width..=config.pairing.max_width).contains(&footprint.width);
     plausible && agrees
 }
 
@@ -447,16 +567,26 @@ impl PoseEstimator {
     /// previous frame's. A frame without a pose keeps the previous angle; a frame without
     /// contact forgets the learned width.
     ///
-    /// With a learned width the frame is estimated with it as the prior, and that pose
-    /// is kept only if it reproduces the frame ([`ContactPose::exact`]); else (another
-    /// peg, a patch grown by creep, noise) the frame is estimated with the width free,
-    /// and that estimate, when exact, is a new width sample.
+    /// The frame is estimated with the width free, and that estimate is conditioned on
+    /// the width prior (the configured width, else the learned one once learned) where
+    /// the frame is consistent with it (see [`estimate_pose`]). Not told the width, the
+    /// free estimate, when it reproduces its frame, is a width sample: a patch grown by
+    /// creep or another peg moves the learned width, and a frame that contradicts it
+    /// keeps its free estimate.
     pub fn estimate(&mut self, image: &ContactImage) -> Result<ContactPose, NoPose> {
-        let mut pose = self.estimate_with_width(image).inspect_err(|reason| {
+        let prior = self.width_prior().map(|centre| WidthPrior {
+            centre,
+            tolerance: self.config.peg_width_tolerance,
+        });
+        let poses = estimate_pose_with_prior(image, &self.config, prior).inspect_err(|reason| {
             if *reason == NoPose::NoContact {
                 self.width.reset();
             }
         })?;
+        if self.config.peg_width.is_none() && self.config.method == PoseMethod::Fused {
+            self.width.observe(&poses.free);
+        }
+        let mut pose = poses.with_prior.unwrap_or(poses.free);
         pose.axis_angle = unwrap_axis_angle(pose.axis_angle, self.last_angle);
         self.last_angle = Some(pose.axis_angle);
         Ok(pose)
@@ -466,25 +596,6 @@ impl PoseEstimator {
     /// one once learned.
     pub fn width_prior(&self) -> Option<f64> {
         self.config.peg_width.or_else(|| self.width.width())
-    }
-
-    fn estimate_with_width(&mut self, image: &ContactImage) -> Result<ContactPose, NoPose> {
-        if self.config.peg_width.is_some() || self.config.method != PoseMethod::Fused {
-            return estimate_pose(image, &self.config);
-        }
-        if let Some(width) = self.width.width() {
-            let prior = PoseConfig {
-                peg_width: Some(width),
-                ..self.config.clone()
-            };
-            let pose = estimate_pose(image, &prior)?;
-            if pose.exact {
-                return Ok(pose);
-            }
-        }
-        let pose = estimate_pose(image, &self.config)?;
-        self.width.observe(&pose);
-        Ok(pose)
     }
 }
 

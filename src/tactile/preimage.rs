@@ -58,6 +58,36 @@ struct Slice {
     hi: (f64, f64),
 }
 
+/// A prior on the footprint's width: uniform over [centre − tolerance, centre +
+/// tolerance] (mm). A tolerance of zero holds the width at `centre`.
+///
+/// A width told or learned is never exact (a peg's manufacturing tolerance; a learned
+/// width's own sampling error), and near an axis the preimage is long and thin, its
+/// width changing fast along it: there a width held exactly but a few hundredths of a
+/// millimetre off selects a slice of the preimage a few tenths of a degree from the
+/// truth. Over the range, the slice at θ is the part of the (b₊, b₋) box in the band
+/// w − δ ≤ b₊ − b₋ ≤ w + δ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WidthPrior {
+    pub centre: f64,
+    pub tolerance: f64,
+}
+
+impl WidthPrior {
+    /// The width held at `width`.
+    pub fn exact(width: f64) -> Self {
+        Self {
+            centre: width,
+            tolerance: 0.0,
+        }
+    }
+
+    fn range(&self) -> (f64, f64) {
+        let t = self.tolerance.max(0.0);
+        (self.centre - t, self.centre + t)
+    }
+}
+
 /// Settings of the centring.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PreimageConfig {
@@ -116,7 +146,7 @@ pub struct Centred {
 pub fn centre_in_preimage(
     image: &ContactImage,
     fit: &Footprint,
-    known_width: Option<f64>,
+    known_width: Option<WidthPrior>,
     reproduce: Reproduce,
     config: &PreimageConfig,
 ) -> Option<Centred> {
@@ -144,11 +174,13 @@ pub fn centre_in_preimage(
     let (constraints, theta0, reproduces_all) = match exact {
         Some((all, theta)) => (all, theta, true),
         None if reproduce != Reproduce::All => {
+            // The taxels `fit` explains are reproduced by `fit` itself, so with the width
+            // free the slice at its angle is not empty; with a known width other than
+            // `fit`'s it may be, and the feasible angle is searched for as above.
             let consistent = consistent();
-            if volume_of(&consistent, fit.axis_angle) <= 0.0 {
-                return None;
-            }
-            (consistent, fit.axis_angle, false)
+            let theta =
+                feasible_angle_near(&|t| margin_of(&consistent, t), fit.axis_angle, config)?;
+            (consistent, theta, false)
         }
         None => return None,
     };
@@ -325,24 +357,73 @@ fn length(i: (f64, f64)) -> f64 {
     }
 }
 
-fn slice_volume(s: &Slice, known_width: Option<f64>) -> f64 {
-    let sides = match known_width {
-        Some(w) => length((s.lower.0.max(s.upper.0 - w), s.lower.1.min(s.upper.1 - w))),
+/// An interval with an unbounded end given the length [`length`] takes for it.
+fn bounded(i: (f64, f64)) -> (f64, f64) {
+    match (i.0.is_finite(), i.1.is_finite()) {
+        (true, true) => i,
+        (true, false) => (i.0, i.0 + 2.0 * PAD_PITCH_MM),
+        (false, true) => (i.1 - 2.0 * PAD_PITCH_MM, i.1),
+        (false, false) => (0.0, 2.0 * PAD_PITCH_MM),
+    }
+}
+
+/// Area of {(x, y) ∈ X × Y : y ≥ x − c}: the integral over x of the length of Y above
+/// x − c, with Q(z) = max(z, 0)²/2 the antiderivative of the ramp.
+fn area_above_diagonal(x: (f64, f64), y: (f64, f64), c: f64) -> f64 {
+    let q = |z: f64| 0.5 * z.max(0.0).powi(2);
+    q(y.1 - x.0 + c) - q(y.1 - x.1 + c) - q(y.0 - x.0 + c) + q(y.0 - x.1 + c)
+}
+
+/// The measure of the sides' positions at one angle: the box's area with the width
+/// free; with a width prior, the length of b₋'s feasible interval at the width held, or
+/// the box's area in the prior's band (divided by the band's width, so that the two
+/// agree as the tolerance goes to zero).
+fn sides_measure(s: &Slice, known_width: Option<WidthPrior>) -> f64 {
+    match known_width {
         None => length(s.upper) * length(s.lower),
-    };
-    sides * length(s.lo) * length(s.hi)
+        Some(w) if w.tolerance <= 0.0 => length((
+            s.lower.0.max(s.upper.0 - w.centre),
+            s.lower.1.min(s.upper.1 - w.centre),
+        )),
+        Some(w) => {
+            if length(s.upper) <= 0.0 || length(s.lower) <= 0.0 {
+                return 0.0;
+            }
+            let (upper, lower) = (bounded(s.upper), bounded(s.lower));
+            let (narrow, wide) = w.range();
+            let band =
+                area_above_diagonal(upper, lower, wide) - area_above_diagonal(upper, lower, narrow);
+            (band / (wide - narrow)).max(0.0)
+        }
+    }
+}
+
+fn slice_volume(s: &Slice, known_width: Option<WidthPrior>) -> f64 {
+    sides_measure(s, known_width) * length(s.lo) * length(s.hi)
 }
 
 /// The length of the tightest feasible interval of a slice, negative where the slice is
 /// empty: V > 0 exactly where this is positive. An absent end, or a parameter with no
-/// bound on one side, does not bind.
-fn slice_margin(s: &Slice, known_width: Option<f64>) -> f64 {
+/// bound on one side, does not bind. With a width prior, the widths b₊ − b₋ the box
+/// allows must meet the prior's range.
+fn slice_margin(s: &Slice, known_width: Option<WidthPrior>) -> f64 {
     let length = |i: (f64, f64)| {
         let l = i.1 - i.0;
         if l.is_nan() { f64::INFINITY } else { l }
     };
     let sides = match known_width {
-        Some(w) => length((s.lower.0.max(s.upper.0 - w), s.lower.1.min(s.upper.1 - w))),
+        Some(w) if w.tolerance <= 0.0 => length((
+            s.lower.0.max(s.upper.0 - w.centre),
+            s.lower.1.min(s.upper.1 - w.centre),
+        )),
+        Some(w) => {
+            let (narrow, wide) = w.range();
+            let widths = (
+                (s.upper.0 - s.lower.1).max(narrow),
+                (s.upper.1 - s.lower.0).min(wide),
+            );
+            length(widths).min(length(s.upper)).min(length(s.lower))
+        }
         None => length(s.upper).min(length(s.lower)),
     };
     sides.min(length(s.lo)).min(length(s.hi))
@@ -426,7 +507,16 @@ fn bracket_end(
 }
 
 /// The footprint at angle θ with every position at the middle of its interval.
-fn footprint_at(s: &Slice, theta: f64, fit: &Footprint, known_width: Option<f64>) -> Footprint {
+///
+/// With a width prior the width is the free middles' width brought into the prior's
+/// range and the widths the slice allows, and the sides are then placed as for that
+/// width held.
+fn footprint_at(
+    s: &Slice,
+    theta: f64,
+    fit: &Footprint,
+    known_width: Option<WidthPrior>,
+) -> Footprint {
     let mid = |i: (f64, f64), fallback: f64| {
         if i.0.is_finite() && i.1.is_finite() && i.1 >= i.0 {
             0.5 * (i.0 + i.1)
@@ -440,7 +530,16 @@ fn footprint_at(s: &Slice, theta: f64, fit: &Footprint, known_width: Option<f64>
     };
     let half = 0.5 * fit.width;
     let (upper, lower) = match known_width {
-        Some(w) => {
+        Some(prior) => {
+            let (narrow, wide) = prior.range();
+            let free = mid(s.upper, fit.offset + half) - mid(s.lower, fit.offset - half);
+            let least = (s.upper.0 - s.lower.1).max(narrow);
+            let most = (s.upper.1 - s.lower.0).min(wide);
+            let w = if least <= most {
+                free.clamp(least, most)
+            } else {
+                prior.centre
+            };
             let b = mid(
                 (s.lower.0.max(s.upper.0 - w), s.lower.1.min(s.upper.1 - w)),
                 fit.offset - 0.5 * w,

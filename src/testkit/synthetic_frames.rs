@@ -174,6 +174,26 @@ pub fn random_poses(
     poses
 }
 
+/// A slowly turning grasp of `peg`: `count` poses about a centre that drifts by a
+/// millimetre (as a peg rolling in the jaws), the angle turning from −20° to 80° in equal
+/// steps (0.4° at 250 frames), so that it passes through the axis-aligned and slope-½ and
+/// slope-1 angles, where a binary frame pins the angle worst, and does not jump between
+/// frames as random poses do. A pose whose contact is shorter than `min_aspect` widths²
+/// is left out.
+pub fn turning_grasp_poses(peg: &Peg, count: usize, min_aspect: f64) -> Vec<PegPose> {
+    let step = 100.0 / count.max(1) as f64;
+    (0..count)
+        .map(|k| PegPose {
+            centre: Vec2::new(27.0 + (0.01 * k as f64).sin(), 29.5),
+            angle: (-20.0 + step * k as f64).to_radians(),
+        })
+        .filter(|pose| {
+            true_contact(peg, pose)
+                .is_some_and(|(area, _)| area >= min_aspect * peg.width * peg.width)
+        })
+        .collect()
+}
+
 /// The frame with `count` distinct taxels flipped, chosen by `rng`.
 pub fn flip_taxels(image: &ContactImage, count: usize, rng: &mut SplitMix64) -> ContactImage {
     let mut bits = image.bits().to_vec();

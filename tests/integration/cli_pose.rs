@@ -97,7 +97,8 @@ fn json_pose_of_a_rendered_peg_and_reasons_for_bad_frames() {
 }
 
 /// `--one-grasp`: the frames of one grasp in order; once the width is learned, it is
-/// the prior and every pose reports it; the angles stay in [−90°, 90°).
+/// the prior and every pose reports a width within its tolerance; the angles stay in
+/// [−90°, 90°).
 #[test]
 fn one_grasp_learns_the_width_of_the_peg() {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -119,10 +120,12 @@ fn one_grasp_learns_the_width_of_the_peg() {
         .iter()
         .map(|f| f["width_mm"].as_f64().unwrap())
         .collect();
-    // The last frames hold the learned width: one value, the peg's to 0.05 mm.
-    let last = widths[15];
-    assert!((last - peg.width).abs() < 0.05, "{widths:?}");
-    assert!(widths[12..].iter().all(|w| *w == last), "{widths:?}");
+    // The last frames hold the learned width as their prior: each within the prior's
+    // tolerance of it, and so the peg's to 0.05 mm.
+    assert!(
+        widths[12..].iter().all(|w| (w - peg.width).abs() < 0.05),
+        "{widths:?}"
+    );
     for f in &frames {
         let angle = f["angle_deg"].as_f64().unwrap();
         assert!((-90.0..90.0).contains(&angle), "{f}");

@@ -17,7 +17,7 @@
 //!
 //! Every target is met without a width prior by the grasp's estimator
 //! (`PoseEstimator`, which sees a peg's 250 frames in order, as one grasp, and learns the
-//! width from them: 4.005 mm and 6.350 mm learned), and by the fusion on each frame alone
+//! width from them: 4.002 mm and 6.350 mm learned), and by the fusion on each frame alone
 //! except one: the clean 4 × 40 mm angle (RMS 0.27°, worst 1.71°; its centroid, 0.127
 //! taxel, is met). Its patches are short (clipped, 15–31 taxels of side) and a digitised
 //! edge near a slope of small denominator (0, ±½, ±1, ±2) fixes its angle only to about
@@ -38,7 +38,7 @@ use crate::common;
 
 use common::synthetic_frames::{
     PEGS, Peg, PegPose, SplitMix64, flip_taxels, random_poses, render_by_coverage, render_frame,
-    true_contact,
+    true_contact, turning_grasp_poses,
 };
 use reorient::tactile::footprint::Footprint;
 use reorient::tactile::image::taxel_centre;
@@ -332,4 +332,99 @@ fn the_clean_array_model_thresholds_at_half_coverage() {
         taxels_on > 2 * FRAMES_PER_PEG * 80,
         "{taxels_on} taxels on: frames not empty"
     );
+}
+
+/// How much worse than the free estimate a width prior may be on a frame set and still
+/// count as "no worse": 0.005° of angle RMS and 0.002 taxel of centroid RMS. Measured,
+/// the prior is better on every set (by 0.003°–0.08°, `a_width_prior_is_no_worse_than_none`
+/// prints them); the margins are a sixteenth of the smallest free angle RMS of the sets
+/// (0.09°, the long peg turning) and a twentieth of the smallest centroid RMS (0.043
+/// taxel), so that they allow for the last digits of the floating-point sums across
+/// platforms, not for a prior that moves a set measurably the wrong way.
+const PRIOR_ANGLE_MARGIN_DEG: f64 = 0.005;
+const PRIOR_CENTROID_MARGIN_TAXELS: f64 = 0.002;
+
+/// The width prior, told (`--peg`, `PoseConfig::peg_width`) or learned over the grasp
+/// (`PoseEstimator`), is no worse than the width free on every frame set — clean and
+/// 1 % flipped, random poses and a slowly turning grasp, both pegs — and better on the
+/// 4 × 40 mm peg, whose width (3.15 pitches) carries information about the angle.
+/// Frames rendered by the sensor crate's array model, not by the pose code.
+#[test]
+fn a_width_prior_is_no_worse_than_none() {
+    println!(
+        "{:<10} {:<8} {:<11} {:<18} {:>9} {:>10} {:>13}",
+        "peg", "poses", "frames", "method", "RMS (°)", "worst (°)", "centroid RMS"
+    );
+    for (i, peg) in PEGS.iter().enumerate() {
+        let inset = if peg.length > 60.0 { 8.0 } else { 10.0 };
+        let random = random_poses(
+            peg,
+            FRAMES_PER_PEG,
+            0x7AC7_11E0 + i as u64,
+            inset,
+            MIN_ASPECT,
+        );
+        let turning = turning_grasp_poses(peg, FRAMES_PER_PEG, MIN_ASPECT);
+        assert!(
+            turning.len() > 200,
+            "{}: {} turning poses",
+            peg.name,
+            turning.len()
+        );
+        for (kind, poses, flip_seed) in [
+            ("random", &random, 0xF11F + i as u64),
+            ("turning", &turning, 0x7E11 + i as u64),
+        ] {
+            let clean: Vec<ContactImage> = poses.iter().map(|p| render_frame(peg, p)).collect();
+            let mut rng = SplitMix64(flip_seed);
+            let flipped: Vec<ContactImage> = clean
+                .iter()
+                .map(|f| flip_taxels(f, FLIPPED_TAXELS, &mut rng))
+                .collect();
+            for (noise, frames) in [("clean", &clean), ("1% flipped", &flipped)] {
+                let free = evaluate(peg, poses, frames, Estimator::Fused);
+                let (free_rms, free_centroid) = (
+                    Errors::rms(&free.angle_deg),
+                    Errors::rms(&free.centroid_taxels),
+                );
+                for (method, e) in [
+                    (Estimator::Fused, &free),
+                    (
+                        Estimator::FusedKnownWidth,
+                        &evaluate(peg, poses, frames, Estimator::FusedKnownWidth),
+                    ),
+                    (
+                        Estimator::FusedLearnedWidth,
+                        &evaluate(peg, poses, frames, Estimator::FusedLearnedWidth),
+                    ),
+                ] {
+                    let (rms, centroid) =
+                        (Errors::rms(&e.angle_deg), Errors::rms(&e.centroid_taxels));
+                    println!(
+                        "{:<10} {kind:<8} {noise:<11} {:<18} {rms:>9.3} {:>10.3} {centroid:>10.3} tx",
+                        peg.name,
+                        format!("{method:?}"),
+                        Errors::worst(&e.angle_deg),
+                    );
+                    assert_eq!(e.failures, 0, "{} {kind} {noise} {method:?}", peg.name);
+                    assert!(
+                        rms <= free_rms + PRIOR_ANGLE_MARGIN_DEG,
+                        "{} {kind} {noise} {method:?}: {rms:.4}° RMS, free {free_rms:.4}°",
+                        peg.name
+                    );
+                    assert!(
+                        centroid <= free_centroid + PRIOR_CENTROID_MARGIN_TAXELS,
+                        "{} {kind} {noise} {method:?}: centroid {centroid:.4}, free {free_centroid:.4}",
+                        peg.name
+                    );
+                    if peg.name == "4x40" && method != Estimator::Fused {
+                        assert!(
+                            rms < free_rms - PRIOR_ANGLE_MARGIN_DEG,
+                            "4x40 {kind} {noise} {method:?}: {rms:.4}° RMS not better than free {free_rms:.4}°"
+                        );
+                    }
+                }
+            }
+        }
+    }
 }

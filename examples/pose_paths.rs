@@ -1,0 +1,58 @@
+//! The fused pose over the tactile benchmark's frames (`benches/tactile.rs`: 32 random
+//! poses of each peg, clean or with 19 taxels flipped), for a profiler: how many
+//! reproduce their frame (`ContactPose::exact`) and how many needed the Hough fallback,
+//! then PASSES more passes over the frames, e.g.
+//!
+//! valgrind --tool=callgrind target/debug/examples/pose_paths flipped 3
+//!
+//! (callgrind's call counts of `strip_fit::fit_strip` and `preimage::centre_in_preimage`
+//! then say how many frames ran the model fit).
+//!
+//! Usage: cargo run --example pose_paths -- clean|flipped [PASSES]
+
+use reorient::tactile::{ContactImage, PoseConfig, estimate_pose};
+use reorient::testkit::synthetic_frames::{
+    PEGS, SplitMix64, flip_taxels, random_poses, render_frame,
+};
+
+fn main() -> anyhow::Result<()> {
+    let mut args = std::env::args().skip(1);
+    let set = args.next().unwrap_or_else(|| "flipped".to_owned());
+    let passes: usize = args.next().map_or(Ok(0), |s| s.parse())?;
+    // The benchmark's frames and seeds.
+    let clean: Vec<ContactImage> = PEGS
+        .iter()
+        .enumerate()
+        .flat_map(|(i, peg)| {
+            let inset = if peg.length > 60.0 { 8.0 } else { 10.0 };
+            random_poses(peg, 32, 0xBE7C + i as u64, inset, 5.0)
+                .into_iter()
+                .map(move |pose| render_frame(peg, &pose))
+        })
+        .collect();
+    let frames = match set.as_str() {
+        "clean" => clean,
+        "flipped" => {
+            let mut rng = SplitMix64(0xF11B);
+            clean.iter().map(|f| flip_taxels(f, 19, &mut rng)).collect()
+        }
+        other => anyhow::bail!("unknown frame set {other:?}: clean or flipped"),
+    };
+    let config = PoseConfig::default();
+    let (mut exact, mut hough) = (0, 0);
+    for frame in &frames {
+        let pose = estimate_pose(frame, &config)?;
+        exact += usize::from(pose.exact);
+        hough += usize::from(pose.hough_angle.is_some());
+    }
+    println!(
+        "{set}: {} frames, {exact} reproduced exactly, {hough} through the Hough fallback",
+        frames.len()
+    );
+    for _ in 0..passes {
+        for frame in &frames {
+            std::hint::black_box(estimate_pose(std::hint::black_box(frame), &config).ok());
+        }
+    }
+    Ok(())
+}
