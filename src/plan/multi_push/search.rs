@@ -179,12 +179,29 @@ impl Linear {
             offset += base[k];
             contact_turned[k] = (r_phi * g.contact, rotation(angles[k + 1]) * g.contact);
         }
+        // The screen's box: the first unknown only over the part of its interval whose
+        // first push ends where `path_ok`'s first test lets it (an empty part: no target
+        // is reachable by this sequence, and the screen passes none).
+        let first = first_push_passes(
+            start.position + base[0],
+            a[0],
+            interval[0],
+            contact_turned[0].1,
+            limits,
+        );
         let (mut lo, mut hi) = (offset, offset);
         for k in 0..n {
-            let (u0, u1) = interval[k];
+            let (u0, u1) = if k == 0 {
+                first.unwrap_or((f64::INFINITY, f64::NEG_INFINITY))
+            } else {
+                interval[k]
+            };
             let (e0, e1) = (a[k] * u0, a[k] * u1);
             lo += e0.inf(&e1);
             hi += e0.sup(&e1);
+        }
+        if first.is_none() {
+            (lo, hi) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));
         }
         let last = angles[n];
         for angle in angles.iter_mut().skip(n + 1) {
@@ -427,6 +444,64 @@ impl Linear {
         }
         true
     }
+}
+
+/// The part of the first unknown's interval `[lo, hi]` (widened by a rounding slack,
+/// so that it never drops a value the exact test keeps) over which the first push's end
+/// `centre + a·u` is in the workspace and its contact there, `+ contact`, is not strictly
+/// inside the keep-out box — the first of [`Linear::path_ok`]'s tests that depends on the
+/// unknown. Each test is a box, so along the line it keeps (workspace) or removes
+/// (keep-out) one interval of u; a removed interval inside `[lo, hi]` would leave two
+/// parts, and then the whole interval is kept (the screen stays a superset). `None` when
+/// no value passes.
+fn first_push_passes(
+    centre: Vec2,
+    a: Vec2,
+    (lo, hi): (f64, f64),
+    contact: Vec2,
+    limits: &SearchLimits,
+) -> Option<(f64, f64)> {
+    let slack = 1e-9 * (1.0 + lo.abs().max(hi.abs()));
+    // The u for which `from + a·u` lies in [min, max] on both axes (closed), as an
+    // interval, or `None` if no u does.
+    let inside = |from: Vec2, b: &Workspace| -> Option<(f64, f64)> {
+        let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
+        for i in 0..2 {
+            if a[i] == 0.0 {
+                if from[i] < b.min[i] || from[i] > b.max[i] {
+                    return None;
+                }
+                continue;
+            }
+            let (x, y) = ((b.min[i] - from[i]) / a[i], (b.max[i] - from[i]) / a[i]);
+            t0 = t0.max(x.min(y));
+            t1 = t1.min(x.max(y));
+        }
+        (t0 <= t1).then_some((t0, t1))
+    };
+    let (mut lo, mut hi) = (lo, hi);
+    if let Some(w) = &limits.workspace {
+        let (t0, t1) = inside(centre, w)?;
+        lo = lo.max(t0 - slack);
+        hi = hi.min(t1 + slack);
+        if lo > hi {
+            return None;
+        }
+    }
+    if let Some(j) = &limits.keep_out
+        && let Some((t0, t1)) = inside(centre + contact, j)
+    {
+        // Strictly inside for u in (t0, t1); kept with the slack on both sides.
+        let (t0, t1) = (t0 + slack, t1 - slack);
+        if t0 <= lo && t1 >= hi {
+            return None;
+        } else if t0 <= lo && t1 > lo {
+            lo = t1;
+        } else if t1 >= hi && t0 < hi {
+            hi = t0;
+        }
+    }
+    (lo <= hi).then_some((lo, hi))
 }
 
 /// The cheapest part of [`Linear::path_ok`], judged once per target before any solving,
