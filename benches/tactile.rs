@@ -2,7 +2,8 @@
 //! cleanup + moments, cleanup + edges + Hough pairing, and the full fused estimate, on
 //! synthetic frames of both pegs at random poses (the accuracy test's renderer); and the
 //! fused estimate on the same frames with 1 % of the taxels flipped, where no footprint
-//! reproduces the frame and the model fit runs.
+//! reproduces the frame and the model fit runs; and the grey-level pose on raw frames
+//! of the same poses, levels linear in coverage.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use reorient::tactile::{ContactImage, PoseConfig, PoseMethod, estimate_pose};
@@ -10,7 +11,9 @@ use std::hint::black_box;
 
 use reorient::testkit::synthetic_frames;
 
-use synthetic_frames::{PEGS, SplitMix64, flip_taxels, random_poses, render_frame};
+use synthetic_frames::{
+    PEGS, SplitMix64, flip_taxels, random_poses, render_frame, render_grey_frame,
+};
 
 fn frames() -> Vec<ContactImage> {
     PEGS.iter()
@@ -55,6 +58,25 @@ fn bench_pose(c: &mut Criterion) {
         b.iter(|| {
             k = (k + 1) % flipped.len();
             black_box(estimate_pose(black_box(&flipped[k]), &config).ok())
+        })
+    });
+    // Raw frames with levels linear in coverage (16 to 200): the grey-level fit from the
+    // binary pose.
+    let grey: Vec<ContactImage> = PEGS
+        .iter()
+        .enumerate()
+        .flat_map(|(i, peg)| {
+            let inset = if peg.length > 60.0 { 8.0 } else { 10.0 };
+            random_poses(peg, 32, 0xBE7C + i as u64, inset, 5.0)
+                .into_iter()
+                .map(move |pose| render_grey_frame(peg, &pose, 16, 200))
+        })
+        .collect();
+    let mut k = 0;
+    group.bench_function("grey", |b| {
+        b.iter(|| {
+            k = (k + 1) % grey.len();
+            black_box(estimate_pose(black_box(&grey[k]), &config).ok())
         })
     });
     group.finish();

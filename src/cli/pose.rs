@@ -26,6 +26,12 @@ use super::pose_overlay::write_overlay;
 /// image; in a raw image the grey level is the raw level, thresholded at --threshold or
 /// Otsu's level). Row 0 of the image is pad row 0.
 ///
+/// A raw image's levels also place the edges inside the taxels: each level is mapped to
+/// the share of its taxel the peg covers (linear between the frame's background and
+/// full-contact levels) and the footprint is fitted to those shares from the binary
+/// estimate; the binary estimate stands where that fit fails. The output's `source` says
+/// which path a frame took (`grey` for the levels; --binary forces the bits).
+///
 /// Example:
 ///   reorient pose frame.pbm --json
 ///   reorient pose a.pgm b.png --peg 6.35,76.2 --overlay pose.png
@@ -44,6 +50,10 @@ pub struct PoseArgs {
     /// Threshold level for raw grey-level images (default: Otsu's level per frame).
     #[arg(long, value_name = "LEVEL", allow_hyphen_values = true)]
     pub threshold: Option<u8>,
+    /// Treat raw images as binary: threshold them and estimate from the bits only (the
+    /// grey levels then weight the moments only).
+    #[arg(long)]
+    pub binary: bool,
     /// Print one JSON document (an array, one object per file) instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -73,6 +83,11 @@ pub fn run(args: &PoseArgs) -> Result<()> {
         peg_width: peg.map(|p| p.width),
         // The output has a `hough_angle_deg` for every frame; the fused pose is the same.
         report_hough: true,
+        grey: if args.binary {
+            None
+        } else {
+            PoseConfig::default().grey
+        },
         ..PoseConfig::default()
     };
     let threshold = args

@@ -191,7 +191,15 @@ impl PegSim {
                 }
                 let bits = record.bits.iter().map(|&b| b == 1).collect();
                 self.telemetry.publish(&Telemetry::Frame(record));
-                let image = ContactImage::from_bits(bits).map_err(|e| e.to_string())?;
+                // The levels go to the pose (its grey-level fit) unless creep
+                // compensation rewrote the bits from them.
+                let image = match (&frame.raw, chain.compensating) {
+                    (Some(raw), false) if frame.threshold > 0 => {
+                        ContactImage::from_raw(raw.clone(), frame.threshold)
+                    }
+                    _ => ContactImage::from_bits(bits),
+                }
+                .map_err(|e| e.to_string())?;
                 let result = chain.estimator.estimate(&image);
                 self.telemetry
                     .publish(&Telemetry::Pose(PoseRecord::of_result(

@@ -41,12 +41,21 @@ pub struct FrameStamp {
 }
 
 impl Frame {
-    /// The bit image of this frame, for the pose estimator.
+    /// The contact image of this frame, for the pose estimator: with the raw levels
+    /// when the device sent them (the pose is then fitted to the levels, see
+    /// `tactile::grey_pose`), its bits "level ≥ threshold" as on the wire.
     pub fn contact_image(
         &self,
     ) -> Result<crate::tactile::ContactImage, crate::tactile::ImageError> {
-        let bits = (0..self.taxel_count()).map(|k| self.is_on(k)).collect();
-        crate::tactile::ContactImage::from_bits(bits)
+        match &self.raw {
+            Some(raw) if self.threshold > 0 => {
+                crate::tactile::ContactImage::from_raw(raw.clone(), self.threshold)
+            }
+            _ => {
+                let bits = (0..self.taxel_count()).map(|k| self.is_on(k)).collect();
+                crate::tactile::ContactImage::from_bits(bits)
+            }
+        }
     }
 
     /// A frame from a decoded wire frame: the bit image as sent (mode 0) or computed from

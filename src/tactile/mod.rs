@@ -20,6 +20,10 @@
 //!    aware of clipping by the pad border and of short patches; over a grasp, the
 //!    [`PoseEstimator`] unwraps the angle and learns the peg's width ([`width`]).
 //!
+//! On a frame that carries raw levels, [`grey_pose`] refines the binary pose: each
+//! level mapped to the share of its taxel the peg covers, the footprint fitted to those
+//! shares through their closed form ([`coverage`]).
+//!
 //! Before the pipeline, [`calibration`] chooses the threshold and compensates creep;
 //! [`image_file`] decodes a PBM, PGM or PNG file's bytes into a [`ContactImage`].
 //!
@@ -28,8 +32,10 @@
 
 pub mod calibration;
 pub mod cleanup;
+pub mod coverage;
 pub mod edges;
 pub mod footprint;
+pub mod grey_pose;
 pub mod hough;
 pub mod hull;
 pub mod image;

@@ -37,6 +37,7 @@ use crate::geometry::Vec2;
 use super::cleanup::clean_contact_image;
 use super::edges::centre_difference_edges;
 use super::footprint::Footprint;
+use super::grey_pose::{GreyConfig, grey_pose};
 use super::hough::{HoughConfig, hough_lines};
 use super::image::{ContactImage, PAD_PITCH_MM, TAXEL_COUNT};
 use super::line_fit::{axis_angle_difference, wrap_axis_angle};
@@ -64,6 +65,8 @@ pub enum PoseSource {
     Moments,
     Hough,
     EdgeModel,
+    /// The footprint fitted to the raw levels ([`super::grey_pose`]).
+    Grey,
 }
 
 /// Which estimators run.
@@ -99,6 +102,9 @@ pub struct PoseConfig {
     /// fused pose (the `pose` command does). Off, the fusion fits the model from the
     /// moments first and runs the Hough pairing only when that fit fails.
     pub report_hough: bool,
+    /// The grey-level fit for frames that carry raw levels ([`super::grey_pose`]);
+    /// `None`: such frames are thresholded and treated as binary.
+    pub grey: Option<GreyConfig>,
 }
 
 impl Default for PoseConfig {
@@ -115,6 +121,7 @@ impl Default for PoseConfig {
             seed_window: 12f64.to_radians(),
             max_misfit_share: 0.15,
             report_hough: false,
+            grey: Some(GreyConfig::default()),
         }
     }
 }
@@ -158,8 +165,28 @@ pub struct ContactPose {
     pub sides: Option<PegSides>,
 }
 
-/// The pose of the peg in one frame, without memory of earlier frames.
+/// The pose of the peg in one frame, without memory of earlier frames: from the raw
+/// levels when the frame carries them and [`PoseConfig::grey`] is set, the fused method
+/// chosen ([`super::grey_pose`], started from the binary pose), else (or when the grey
+/// fit fails or is implausible) from the bits.
 pub fn estimate_pose(image: &ContactImage, config: &PoseConfig) -> Result<ContactPose, NoPose> {
+    let binary = estimate_binary_pose(image, config)?;
+    let grey = match (&config.grey, image.raw(), config.method) {
+        (Some(grey), Some(_), PoseMethod::Fused) => {
+            let widths = config.pairing.min_width..=config.pairing.max_width;
+            grey_pose(image, &binary, config.peg_width, widths, grey).ok()
+        }
+        _ => None,
+    };
+    Ok(grey.unwrap_or(binary))
+}
+
+/// The pose of the peg in one frame from its bits alone (raw levels, if any, weight
+/// the moments only).
+pub fn estimate_binary_pose(
+    image: &ContactImage,
+    config: &PoseConfig,
+) -> Result<ContactPose, NoPose> {
     let cleaned = clean_contact_image(image).image;
     check_contact(&cleaned, config)?;
     let moments = image_moments(&cleaned).ok_or(NoPose::NoContact)?;

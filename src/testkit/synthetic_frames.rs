@@ -116,6 +116,29 @@ pub fn render_by_coverage(peg: &Peg, pose: &PegPose) -> ContactImage {
     ContactImage::from_bits(grid.values().iter().map(|&v| v > 0.5).collect()).expect("44×44 values")
 }
 
+/// A raw frame whose levels are linear in each taxel's exactly covered share
+/// (`PressureGrid::rasterise_polygon`): `background + (full − background)·share`, 8-bit
+/// rounded, thresholded at the midpoint (the benchmark's grey-level frames).
+pub fn render_grey_frame(peg: &Peg, pose: &PegPose, background: u8, full: u8) -> ContactImage {
+    let grid = PressureGrid::rasterise_polygon(
+        PAD_TAXELS,
+        PAD_TAXELS,
+        PAD_PITCH_MM,
+        Vec2::new(0.0, 0.0),
+        &footprint(peg, pose),
+        1.0,
+    )
+    .expect("a rectangle rasterises");
+    let (b, f) = (f64::from(background), f64::from(full));
+    let levels = grid
+        .values()
+        .iter()
+        .map(|&share| (b + (f - b) * share).round().clamp(0.0, 255.0) as u8)
+        .collect();
+    let threshold = ((u16::from(background) + u16::from(full)) / 2) as u8;
+    ContactImage::from_raw(levels, threshold).expect("44×44 values")
+}
+
 /// Area (mm²) and centroid of the true contact region: the footprint clipped to the pad.
 pub fn true_contact(peg: &Peg, pose: &PegPose) -> Option<(f64, Vec2)> {
     let piece = clip_to_box(&footprint(peg, pose), 0.0, PAD_SIZE_MM, 0.0, PAD_SIZE_MM);

@@ -56,5 +56,6 @@ mod scan_sim;
 mod state_estimate;
 mod table_converge;
 mod tactile_calibration;
+mod tactile_grey_pose;
 mod tactile_pose_accuracy;
 mod world_bodies;
