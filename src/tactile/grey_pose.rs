@@ -21,8 +21,8 @@
 //!    taxel k the footprint covers ([`super::coverage`]), by Levenberg–Marquardt from
 //!    the binary estimate's footprint (equal noise on every level: least squares is the
 //!    maximum-likelihood fit). An end the bits do not show may still lie inside the
-//!    last taxels (covering less than half of them): it is tried from just beyond the
-//!    patch's extreme and kept if it lowers the cost by more than 9σ² (a 3σ change for
+//!    last taxels (covering less than half of them): it is tried from the patch's
+//!    extreme taxel centre along the axis and kept if it lowers the cost by more than 9σ² (a 3σ change for
 //!    one parameter, σ² the residual variance without it); an end no level depends on
 //!    has left the pad and is dropped. The shares are not clamped to [0, 1], which would bias
 //!    the noise at the background and the full level.
@@ -398,12 +398,13 @@ pub fn fit_grey_footprint(
     }
     let mut best = least_squares(start, width_free, &taxels, config.max_iterations)?;
     if seed.lo.is_none() || seed.hi.is_none() {
-        // The ends the bits do not show, tried from just beyond the patch's extreme,
+        // The ends the bits do not show, tried from the patch's extreme taxel centres
+        // (where the shares depend on them; an end the peg does not have moves out),
         // kept when they lower the cost by more than a 3σ change of one parameter
         // (Δcost > 9σ², σ² the residual variance without them).
         let with_ends = CoverageModel {
-            lo: best.model.lo.or(Some(t_min - 0.5 * PAD_PITCH_MM)),
-            hi: best.model.hi.or(Some(t_max + 0.5 * PAD_PITCH_MM)),
+            lo: best.model.lo.or(Some(t_min)),
+            hi: best.model.hi.or(Some(t_max)),
             ..best.model
         };
         let variance = best.normal.cost / taxels.len().saturating_sub(PARAMETERS).max(1) as f64;

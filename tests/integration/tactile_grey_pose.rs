@@ -310,8 +310,8 @@ fn grey_levels_place_the_edges_inside_the_taxels() {
         );
     }
     // The figures reached, each asserted with a margin of about 20 % over the
-    // measurement (clean: 0.0018° and 0.0126 taxel at worst over the rows; noisy:
-    // 0.0154° and 0.0132 taxel), far inside the targets (0.03° clean, 0.08°
+    // measurement (clean: 0.0018° and 0.0020 taxel at worst over the rows; noisy:
+    // 0.0154° and 0.0077 taxel), far inside the targets (0.03° clean, 0.08°
     // noisy, 0.02 taxel clean); every frame takes the grey path, and it beats the
     // binary path's angle and centroid in every row.
     for row in &rows {
@@ -362,5 +362,112 @@ fn the_pose_command_takes_the_grey_path_on_raw_images() {
         let angle = record["angle_deg"].as_f64().expect("an angle");
         let err = axis_angle_difference(angle.to_radians(), frame.angle).to_degrees();
         assert!(err.abs() <= limit, "{flag:?}: {err}° ({record})");
+    }
+}
+
+/// Through the sensor crate's array model in raw mode with its default parameters (8 %
+/// taxel-to-taxel gain spread, 5 mV read noise, the seed's creep law), the peg pressed
+/// at 10 psi and read 10 s after loading: the levels are not linear in the covered share
+/// (the force–resistance curve is a power law of the taxel's mean pressure, the gains
+/// differ), and no calibration gives the response, so the frame's own linear response is
+/// an approximation. The rows are printed beside the binary path's; the assertions are
+/// on what is reached (see docs/tactile.md): at least 90 % of the frames take the grey
+/// path, and it beats the binary path.
+#[test]
+fn through_the_array_model_in_raw_mode() {
+    use reorient::tactile::calibration::threshold::otsu_threshold;
+    use reorient_sensor::array::{
+        ArrayModel, ArrayParams, ContactRegion, Polygon, TEN_PSI_KPA, TaxelLayout,
+        load_for_pressure_n,
+    };
+    let grey = PoseConfig::default();
+    let binary = PoseConfig {
+        grey: None,
+        ..PoseConfig::default()
+    };
+    println!(
+        "| peg | frames | grey frames | grey RMS ° | grey centroid RMS | binary RMS ° | binary centroid RMS |"
+    );
+    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: |");
+    // The limits: the RMS reached (angle 0.0418° and 0.0918°, centroid 0.0418 and
+    // 0.0547 taxel) plus about 20 %.
+    for (name, width, length, inset, seed, angle_limit, centroid_limit) in [
+        ("6.35x76.2", 6.35, 76.2, 8.0, 0x6350_u64, 0.050, 0.050),
+        ("4x40", 4.0, 40.0, 10.0, 0x4040, 0.110, 0.066),
+    ] {
+        // Poses drawn the way `frames` draws them; the array model renders the levels.
+        let mut rng = Rng(seed);
+        let layout = TaxelLayout::default();
+        let (mut g_angle, mut g_centroid, mut b_angle, mut b_centroid) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut grey_frames = 0;
+        let mut drawn = 0;
+        while drawn < FRAMES_PER_PEG {
+            let angle = rng.range(-0.5, 0.5) * std::f64::consts::PI;
+            let centre = (
+                rng.range(inset, PAD_SIZE_MM - inset),
+                rng.range(inset, PAD_SIZE_MM - inset),
+            );
+            let rect = rectangle(width, length, centre, angle);
+            let (area, centroid) = shoelace(&clip_convex(&rect, &square(0.0, 0.0, PAD_SIZE_MM)));
+            if area < MIN_ASPECT * width * width {
+                continue;
+            }
+            drawn += 1;
+            let params = ArrayParams {
+                seed: rng.next(),
+                ..ArrayParams::default()
+            };
+            let mut model = ArrayModel::new(layout, params).expect("default array");
+            let polygon =
+                Polygon::new(rect.iter().map(|&(x, y)| [x, y]).collect()).expect("a rectangle");
+            let region = ContactRegion::new(polygon, load_for_pressure_n(TEN_PSI_KPA, area))
+                .expect("a finite load");
+            model
+                .sense(0.0, std::slice::from_ref(&region))
+                .expect("t = 0");
+            let sensed = model.sense(10.0, &[region]).expect("t = 10 s");
+            let levels: Vec<u8> = (0..PAD_TAXELS * PAD_TAXELS)
+                .map(|k| sensed.adc_level(k))
+                .collect();
+            let threshold = otsu_threshold(&[levels.as_slice()], 1).expect("contact");
+            let image = ContactImage::from_raw(levels, threshold).expect("44×44");
+            for (config, angles, centroids) in [
+                (&grey, &mut g_angle, &mut g_centroid),
+                (&binary, &mut b_angle, &mut b_centroid),
+            ] {
+                let Ok(pose) = estimate_pose(&image, config) else {
+                    continue;
+                };
+                grey_frames += usize::from(pose.source == PoseSource::Grey);
+                angles.push(axis_angle_difference(pose.axis_angle, angle).to_degrees());
+                let (dx, dy) = (
+                    pose.centre_of_pressure.x - centroid.0,
+                    pose.centre_of_pressure.y - centroid.1,
+                );
+                centroids.push((dx * dx + dy * dy).sqrt() / PAD_PITCH_MM);
+            }
+        }
+        println!(
+            "| {name} | {drawn} | {grey_frames} | {:.4} | {:.4} | {:.4} | {:.4} |",
+            Errors::rms(&g_angle),
+            Errors::rms(&g_centroid),
+            Errors::rms(&b_angle),
+            Errors::rms(&b_centroid),
+        );
+        assert_eq!(g_angle.len(), drawn, "{name}: every frame has a pose");
+        assert!(
+            grey_frames * 10 >= drawn * 9,
+            "{name}: {grey_frames} grey of {drawn}"
+        );
+        let (ga, gc) = (Errors::rms(&g_angle), Errors::rms(&g_centroid));
+        assert!(
+            ga <= angle_limit && gc <= centroid_limit,
+            "{name}: {ga}° {gc}"
+        );
+        assert!(
+            ga < Errors::rms(&b_angle) && gc < Errors::rms(&b_centroid),
+            "{name}"
+        );
     }
 }
