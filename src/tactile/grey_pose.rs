@@ -74,7 +74,10 @@ pub struct GreyConfig {
     pub min_reference_taxels: usize,
     /// Smallest full-minus-background contrast (levels).
     pub min_contrast: f64,
-    /// Taxels within this many taxels of the binary boundary enter the fit.
+    /// Taxels within this many taxels of the binary boundary enter the fit. Two, not
+    /// one: an end inside the pad's last row is found only with the taxels beyond the
+    /// patch's extreme (with one, the clipped 4 × 40 centroid was 0.0137 taxel RMS
+    /// against 0.0008).
     pub band_radius: usize,
     /// Levenberg–Marquardt iterations at most.
     pub max_iterations: usize,
@@ -289,7 +292,8 @@ fn least_squares(
         model.hi.is_some(),
     ];
     let mut current = normal_equations(&model, taxels);
-    let mut lambda = 1e-4;
+    // Nearly Gauss–Newton from the start: the seed is within a pitch, in the basin.
+    let mut lambda = 1e-6;
     let mut converged = false;
     let mut iterations = 0;
     while iterations < max_iterations && !converged {
@@ -317,18 +321,23 @@ fn least_squares(
         if !step.iter().all(|v| v.is_finite()) {
             return Err(GreyFailure::NoConvergence);
         }
+        // A step below 10⁻⁶ rad (6·10⁻⁵°) and 10⁻⁵ mm is far below the accuracy the
+        // levels give: the fit has converged, whether the step lowers the cost or, at
+        // the rounding floor, not.
+        let shift = (1..PARAMETERS).map(|k| step[k].abs()).fold(0.0, f64::max);
+        let small = step[ANGLE].abs() < 1e-6 && shift < 1e-5;
         let trial = stepped(&model, &step);
         let next = normal_equations(&trial, taxels);
         if next.cost <= current.cost {
+            let settled = current.cost - next.cost <= 1e-12 * current.cost.max(1e-300);
             model = trial;
             current = next;
             lambda = (lambda * 0.3).max(1e-9);
-            let shift = (1..PARAMETERS).map(|k| step[k].abs()).fold(0.0, f64::max);
-            converged = step[ANGLE].abs() < 1e-7 && shift < 1e-6;
+            converged = small || settled;
         } else {
             lambda *= 10.0;
             // A step that cannot lower the cost even when tiny: at the minimum.
-            converged = lambda > 1e6;
+            converged = small || lambda > 1e6;
         }
     }
     if !converged {

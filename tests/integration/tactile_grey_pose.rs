@@ -310,7 +310,7 @@ fn grey_levels_place_the_edges_inside_the_taxels() {
         );
     }
     // The figures reached, each asserted with a margin of about 20 % over the
-    // measurement (clean: 0.0018° and 0.0020 taxel at worst over the rows; noisy:
+    // measurement (clean: 0.0018° and 0.0019 taxel at worst over the rows; noisy:
     // 0.0154° and 0.0077 taxel), far inside the targets (0.03° clean, 0.08°
     // noisy, 0.02 taxel clean); every frame takes the grey path, and it beats the
     // binary path's angle and centroid in every row.
@@ -322,9 +322,9 @@ fn grey_levels_place_the_edges_inside_the_taxels() {
         let rms = Errors::rms(&g.angle_deg);
         let centroid = Errors::rms(&g.centroid_taxels);
         let (angle_limit, centroid_limit) = if clean {
-            (0.0022, 0.015)
+            (0.0022, 0.0025)
         } else {
-            (0.019, 0.016)
+            (0.019, 0.0095)
         };
         assert!(rms <= angle_limit, "{}: angle {rms:.4}° RMS", row.label);
         assert!(
@@ -389,7 +389,7 @@ fn through_the_array_model_in_raw_mode() {
         "| peg | frames | grey frames | grey RMS ° | grey centroid RMS | binary RMS ° | binary centroid RMS |"
     );
     println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: |");
-    // The limits: the RMS reached (angle 0.0418° and 0.0918°, centroid 0.0418 and
+    // The limits: the RMS reached (angle 0.0418° and 0.0910°, centroid 0.0418 and
     // 0.0547 taxel) plus about 20 %.
     for (name, width, length, inset, seed, angle_limit, centroid_limit) in [
         ("6.35x76.2", 6.35, 76.2, 8.0, 0x6350_u64, 0.050, 0.050),
