@@ -40,6 +40,7 @@ use super::boundary_flips::repair_boundary_flips;
 use super::cleanup::clean_contact_image;
 use super::edges::centre_difference_edges;
 use super::footprint::Footprint;
+use super::grey_pose::{GreyConfig, grey_pose};
 use super::hough::{HoughConfig, hough_lines};
 use super::image::{ContactImage, PAD_PITCH_MM, TAXEL_COUNT, band_radius, boundary_band};
 use super::line_fit::{axis_angle_difference, wrap_axis_angle};
@@ -67,6 +68,8 @@ pub enum PoseSource {
     Moments,
     Hough,
     EdgeModel,
+    /// The footprint fitted to the raw levels ([`super::grey_pose`]).
+    Grey,
 }
 
 /// Which estimators run.
@@ -106,6 +109,9 @@ pub struct PoseConfig {
     /// fused pose (the `pose` command does). Off, the fusion fits the model from the
     /// moments first and runs the Hough pairing only when that fit fails.
     pub report_hough: bool,
+    /// The grey-level fit for frames that carry raw levels ([`super::grey_pose`]);
+    /// `None`: such frames are thresholded and treated as binary.
+    pub grey: Option<GreyConfig>,
 }
 
 /// The default [`PoseConfig::peg_width_tolerance`] (mm).
@@ -126,6 +132,7 @@ impl Default for PoseConfig {
             seed_window: 12f64.to_radians(),
             max_misfit_share: 0.15,
             report_hough: false,
+            grey: Some(GreyConfig::default()),
         }
     }
 }
@@ -169,12 +176,43 @@ pub struct ContactPose {
     pub sides: Option<PegSides>,
 }
 
-/// The pose of the peg in one frame, without memory of earlier frames.
+/// The pose of the peg in one frame, without memory of earlier frames: from the raw
+/// levels when the frame carries them and [`PoseConfig::grey`] is set, the fused method
+/// chosen ([`super::grey_pose`], started from the binary pose), else (or when the grey
+/// fit fails or is implausible) from the bits ([`estimate_binary_pose`]).
+pub fn estimate_pose(image: &ContactImage, config: &PoseConfig) -> Result<ContactPose, NoPose> {
+    let binary = estimate_binary_pose(image, config)?;
+    Ok(refined_by_levels(image, config, binary, config.peg_width))
+}
+
+/// `binary` refined from the frame's raw levels when there are levels, the grey path is
+/// on and the method is fused; else `binary` itself (also when the grey fit fails).
+fn refined_by_levels(
+    image: &ContactImage,
+    config: &PoseConfig,
+    binary: ContactPose,
+    peg_width: Option<f64>,
+) -> ContactPose {
+    let grey = match (&config.grey, image.raw(), config.method) {
+        (Some(grey), Some(_), PoseMethod::Fused) => {
+            let widths = config.pairing.min_width..=config.pairing.max_width;
+            grey_pose(image, &binary, peg_width, widths, grey).ok()
+        }
+        _ => None,
+    };
+    grey.unwrap_or(binary)
+}
+
+/// The pose of the peg in one frame from its bits alone (raw levels, if any, weight
+/// the moments only).
 ///
 /// With [`PoseConfig::peg_width`] given (and the fused method), the width is a prior: the
 /// frame is estimated with the width free and that estimate's preimage is then
 /// conditioned on the width where the frame allows it ([`condition_on_width`]).
-pub fn estimate_pose(image: &ContactImage, config: &PoseConfig) -> Result<ContactPose, NoPose> {
+pub fn estimate_binary_pose(
+    image: &ContactImage,
+    config: &PoseConfig,
+) -> Result<ContactPose, NoPose> {
     let prior = config.peg_width.map(|centre| WidthPrior {
         centre,
         tolerance: config.peg_width_tolerance,
@@ -586,7 +624,8 @@ impl PoseEstimator {
         if self.config.peg_width.is_none() && self.config.method == PoseMethod::Fused {
             self.width.observe(&poses.free);
         }
-        let mut pose = poses.with_prior.unwrap_or(poses.free);
+        let binary = poses.with_prior.unwrap_or(poses.free);
+        let mut pose = refined_by_levels(image, &self.config, binary, self.width_prior());
         pose.axis_angle = unwrap_axis_angle(pose.axis_angle, self.last_angle);
         self.last_angle = Some(pose.axis_angle);
         Ok(pose)
