@@ -210,16 +210,17 @@ fn check_table_run(name: &str) -> (f64, f64, usize) {
 #[test]
 fn table_line_states_match_the_truth() {
     let (phi, d, _) = check_table_run("table-line.mcap");
-    // The encoders' quantisation (measured: φ 0.0000°, d 0.029 mm): φ within 0.05°, d
-    // within 0.05 mm.
-    assert!(phi < 0.05 && d < 0.05, "φ {phi}°, d {d} mm");
+    // The encoders' quantisation (measured: φ 0.0000°, d 0.073 mm on the testbed's
+    // 250 mm link, whose revolute count is 2.5 times as long at the tip as the former
+    // 100 mm link's, which measured 0.029 mm): φ within 0.05°, d within 0.1 mm.
+    assert!(phi < 0.05 && d < 0.1, "φ {phi}°, d {d} mm");
 }
 
 #[test]
 fn table_curve_states_match_the_truth() {
     let (phi, d, _) = check_table_run("table-curve.mcap");
-    // Measured: φ 0.005°, d 0.028 mm.
-    assert!(phi < 0.05 && d < 0.05, "φ {phi}°, d {d} mm");
+    // Measured: φ 0.014°, d 0.070 mm (the 250 mm link, as above).
+    assert!(phi < 0.05 && d < 0.1, "φ {phi}°, d {d} mm");
 }
 
 #[test]
