@@ -11,19 +11,12 @@ use std::hint::black_box;
 
 use reorient::testkit::synthetic_frames;
 
-use synthetic_frames::{
-    PEGS, SplitMix64, flip_taxels, random_poses, render_frame, render_grey_frame,
-};
+use synthetic_frames::{SplitMix64, benchmark_poses, flip_taxels, render_frame, render_grey_frame};
 
 fn frames() -> Vec<ContactImage> {
-    PEGS.iter()
-        .enumerate()
-        .flat_map(|(i, peg)| {
-            let inset = if peg.length > 60.0 { 8.0 } else { 10.0 };
-            random_poses(peg, 32, 0xBE7C + i as u64, inset, 5.0)
-                .into_iter()
-                .map(move |pose| render_frame(peg, &pose))
-        })
+    benchmark_poses()
+        .iter()
+        .map(|(peg, pose)| render_frame(peg, pose))
         .collect()
 }
 
@@ -62,15 +55,9 @@ fn bench_pose(c: &mut Criterion) {
     });
     // Raw frames with levels linear in coverage (16 to 200): the grey-level fit from the
     // binary pose.
-    let grey: Vec<ContactImage> = PEGS
+    let grey: Vec<ContactImage> = benchmark_poses()
         .iter()
-        .enumerate()
-        .flat_map(|(i, peg)| {
-            let inset = if peg.length > 60.0 { 8.0 } else { 10.0 };
-            random_poses(peg, 32, 0xBE7C + i as u64, inset, 5.0)
-                .into_iter()
-                .map(move |pose| render_grey_frame(peg, &pose, 16, 200))
-        })
+        .map(|(peg, pose)| render_grey_frame(peg, pose, 16, 200))
         .collect();
     let mut k = 0;
     group.bench_function("grey", |b| {

@@ -11,24 +11,16 @@
 //! Usage: cargo run --example pose_paths -- clean|flipped [PASSES]
 
 use reorient::tactile::{ContactImage, PoseConfig, estimate_pose};
-use reorient::testkit::synthetic_frames::{
-    PEGS, SplitMix64, flip_taxels, random_poses, render_frame,
-};
+use reorient::testkit::synthetic_frames::{SplitMix64, benchmark_poses, flip_taxels, render_frame};
 
 fn main() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);
     let set = args.next().unwrap_or_else(|| "flipped".to_owned());
     let passes: usize = args.next().map_or(Ok(0), |s| s.parse())?;
     // The benchmark's frames and seeds.
-    let clean: Vec<ContactImage> = PEGS
+    let clean: Vec<ContactImage> = benchmark_poses()
         .iter()
-        .enumerate()
-        .flat_map(|(i, peg)| {
-            let inset = if peg.length > 60.0 { 8.0 } else { 10.0 };
-            random_poses(peg, 32, 0xBE7C + i as u64, inset, 5.0)
-                .into_iter()
-                .map(move |pose| render_frame(peg, &pose))
-        })
+        .map(|(peg, pose)| render_frame(peg, pose))
         .collect();
     let frames = match set.as_str() {
         "clean" => clean,

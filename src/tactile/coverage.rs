@@ -118,6 +118,19 @@ pub struct CoverageModel {
     pub hi: Option<f64>,
 }
 
+impl CoverageModel {
+    /// The footprint these parameters describe.
+    pub fn footprint(&self) -> super::footprint::Footprint {
+        super::footprint::Footprint {
+            axis_angle: self.axis_angle,
+            offset: self.offset,
+            width: self.width,
+            lo: self.lo,
+            hi: self.hi,
+        }
+    }
+}
+
 /// Index of each parameter in a gradient.
 pub const ANGLE: usize = 0;
 pub const OFFSET: usize = 1;
@@ -381,16 +394,7 @@ mod tests {
             lo: Some(-6.0),
             hi: Some(8.5),
         };
-        let frame = |m: &CoverageModel| {
-            Footprint {
-                axis_angle: m.axis_angle,
-                offset: m.offset,
-                width: m.width,
-                lo: m.lo,
-                hi: m.hi,
-            }
-            .axis_frame()
-        };
+        let frame = |m: &CoverageModel| m.footprint().axis_frame();
         let value = |m: CoverageModel, p: Vec2| CoverageEvaluator::new(m, frame(&m)).coverage(p);
         let h = 1e-6;
         let mut checked = 0;

@@ -209,18 +209,8 @@ struct Normal {
     jtr: SVector<f64, PARAMETERS>,
 }
 
-fn model_footprint(m: &CoverageModel) -> Footprint {
-    Footprint {
-        axis_angle: m.axis_angle,
-        offset: m.offset,
-        width: m.width,
-        lo: m.lo,
-        hi: m.hi,
-    }
-}
-
 fn normal_equations(model: &CoverageModel, taxels: &[(Vec2, f64)]) -> Normal {
-    let eval = CoverageEvaluator::new(*model, model_footprint(model).axis_frame());
+    let eval = CoverageEvaluator::new(*model, model.footprint().axis_frame());
     let mut jtj = SMatrix::<f64, PARAMETERS, PARAMETERS>::zeros();
     let mut jtr = SVector::<f64, PARAMETERS>::zeros();
     let mut cost = 0.0;
@@ -450,7 +440,7 @@ pub fn fit_grey_footprint(
         (variance * inv[(ANGLE, ANGLE)]).max(0.0).sqrt()
     });
     Ok(GreyFit {
-        footprint: model_footprint(&model),
+        footprint: model.footprint(),
         response,
         rms_share: (current.cost / taxels.len() as f64).sqrt(),
         angle_spread,

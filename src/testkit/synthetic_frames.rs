@@ -101,10 +101,9 @@ pub fn render_frame(peg: &Peg, pose: &PegPose) -> ContactImage {
     .expect("44×44 taxels")
 }
 
-/// The frame of exact coverage above ½: each taxel on when the footprint covers more
-/// than half its square (`PressureGrid::rasterise_polygon`).
-pub fn render_by_coverage(peg: &Peg, pose: &PegPose) -> ContactImage {
-    let grid = PressureGrid::rasterise_polygon(
+/// Each taxel's exactly covered share of the footprint of `peg` at `pose`.
+fn coverage_grid(peg: &Peg, pose: &PegPose) -> PressureGrid {
+    PressureGrid::rasterise_polygon(
         PAD_TAXELS,
         PAD_TAXELS,
         PAD_PITCH_MM,
@@ -112,7 +111,28 @@ pub fn render_by_coverage(peg: &Peg, pose: &PegPose) -> ContactImage {
         &footprint(peg, pose),
         1.0,
     )
-    .expect("a rectangle rasterises");
+    .expect("a rectangle rasterises")
+}
+
+/// The benchmark's poses (benches/tactile.rs, examples/pose_paths.rs): 32 per peg, the
+/// centre over the pad inset by 8 mm (the long peg) or 10 mm, contacts at least 5 widths
+/// long, seeded 0xBE7C + the peg's index.
+pub fn benchmark_poses() -> Vec<(Peg, PegPose)> {
+    PEGS.into_iter()
+        .enumerate()
+        .flat_map(|(i, peg)| {
+            let inset = if peg.length > 60.0 { 8.0 } else { 10.0 };
+            random_poses(&peg, 32, 0xBE7C + i as u64, inset, 5.0)
+                .into_iter()
+                .map(move |pose| (peg, pose))
+        })
+        .collect()
+}
+
+/// The frame of exact coverage above ½: each taxel on when the footprint covers more
+/// than half its square (`PressureGrid::rasterise_polygon`).
+pub fn render_by_coverage(peg: &Peg, pose: &PegPose) -> ContactImage {
+    let grid = coverage_grid(peg, pose);
     ContactImage::from_bits(grid.values().iter().map(|&v| v > 0.5).collect()).expect("44×44 values")
 }
 
@@ -120,15 +140,7 @@ pub fn render_by_coverage(peg: &Peg, pose: &PegPose) -> ContactImage {
 /// (`PressureGrid::rasterise_polygon`): `background + (full − background)·share`, 8-bit
 /// rounded, thresholded at the midpoint (the benchmark's grey-level frames).
 pub fn render_grey_frame(peg: &Peg, pose: &PegPose, background: u8, full: u8) -> ContactImage {
-    let grid = PressureGrid::rasterise_polygon(
-        PAD_TAXELS,
-        PAD_TAXELS,
-        PAD_PITCH_MM,
-        Vec2::new(0.0, 0.0),
-        &footprint(peg, pose),
-        1.0,
-    )
-    .expect("a rectangle rasterises");
+    let grid = coverage_grid(peg, pose);
     let (b, f) = (f64::from(background), f64::from(full));
     let levels = grid
         .values()
