@@ -102,10 +102,14 @@ pub fn raw_colours(frame: &FrameRecord) -> Option<TaxelImage> {
     })
 }
 
-/// Which edge lines a pose's picture draws: the Hough pairing's when it ran, else the
-/// chosen footprint's sides and ends; and their name for the legend.
+/// Which edge lines a pose's picture draws, and their name for the legend: for a pose
+/// from the grey levels, its footprint's sides and ends (the estimate in use; Hough lines,
+/// if any, are the binary estimate's it started from); else the Hough pairing's when it
+/// ran, else the chosen footprint's.
 pub fn edge_lines(pose: &PoseSummary) -> (&[crate::telemetry::records::LineRecord], &'static str) {
-    if pose.lines.is_empty() {
+    if pose.source == "grey" && !pose.footprint_lines.is_empty() {
+        (&pose.footprint_lines, "grey fit edges")
+    } else if pose.lines.is_empty() {
         (&pose.footprint_lines, "fit edges")
     } else {
         (&pose.lines, "Hough")
@@ -246,5 +250,41 @@ impl Widget for HeatMap<'_> {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::telemetry::records::LineRecord;
+
+    fn summary(source: &str) -> PoseSummary {
+        let line = |rho_mm| LineRecord {
+            rho_mm,
+            theta_rad: 0.0,
+        };
+        PoseSummary {
+            centre_mm: [27.9, 27.9],
+            angle_rad: 0.0,
+            moments_angle_rad: 0.0,
+            hough_angle_rad: Some(0.0),
+            width_mm: Some(6.35),
+            source: source.into(),
+            confidence: 1.0,
+            clipped: true,
+            area_mm2: 300.0,
+            lines: vec![line(1.0), line(2.0)],
+            footprint_lines: vec![line(3.0), line(4.0)],
+        }
+    }
+
+    #[test]
+    fn a_grey_pose_draws_its_own_footprint_not_the_binary_hough_lines() {
+        let grey = summary("grey");
+        let (lines, name) = edge_lines(&grey);
+        assert_eq!((lines, name), (&grey.footprint_lines[..], "grey fit edges"));
+        let binary = summary("hough");
+        let (lines, name) = edge_lines(&binary);
+        assert_eq!((lines, name), (&binary.lines[..], "Hough"));
     }
 }

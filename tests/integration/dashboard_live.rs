@@ -328,7 +328,7 @@ fn under_no_color_the_overlays_are_distinct_glyphs_with_a_legend() {
         assert!(contact.contains(glyph), "no {glyph} in\n{contact}");
     }
     assert!(
-        shown.contains("@centroid :axis #fit edges +peg est."),
+        shown.contains("@centroid :axis #grey fit edges +peg est."),
         "{shown}"
     );
     assert!(!shown.contains('▀'), "half blocks need colours:\n{shown}");
@@ -344,10 +344,11 @@ fn the_live_poses_edge_lines_are_drawn_in_cyan() {
     };
     let frame = app.picture.frame.clone().unwrap();
     let pose = app.picture.pose.clone().unwrap().pose.unwrap();
-    // The live loop's pose: the model fit from the moments, no Hough pairing, so the
-    // fitted footprint's sides are the edge lines drawn.
+    // The live loop's pose on raw frames: the footprint fitted to the grey levels, whose
+    // sides are the edge lines drawn.
+    assert_eq!(pose.source, "grey");
     let (lines, name) = edge_lines(&pose);
-    assert_eq!(name, "fit edges");
+    assert_eq!(name, "grey fit edges");
     assert!(lines.len() >= 2, "{lines:?}");
     let image = contact_colours(&frame, Some(&pose));
     // Each side's taxels along it: a quarter of the pad's width of cyan at least.
