@@ -101,7 +101,7 @@ fn the_default_dashboard_demonstrates_target_after_target_and_stops_on_e() {
     tmux.wait_for("the banner gone", |s| !s.contains("EMERGENCY STOP at"));
 
     tmux.keys(&["q"]);
-    let after = tmux.wait_for("exit", |s| s.contains("EXIT="));
+    let after = tmux.wait_for_exit();
     assert!(after.contains("EXIT=0"), "{after}");
     tmux.assert_restored(&after);
 }

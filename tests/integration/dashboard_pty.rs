@@ -55,7 +55,7 @@ fn the_dashboard_runs_in_a_terminal_and_restores_it() {
     tmux.wait_for("help", |s| s.contains("help: every key"));
 
     tmux.keys(&["q"]);
-    let after = tmux.wait_for("exit", |s| s.contains("EXIT="));
+    let after = tmux.wait_for_exit();
     assert!(after.contains("EXIT=0"), "{after}");
     // Raw mode was undone: the line discipline echoes and is canonical again.
     tmux.assert_restored(&after);

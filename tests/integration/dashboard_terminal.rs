@@ -50,7 +50,7 @@ fn sigterm_restores_the_terminal() {
             .unwrap()
             .success()
     );
-    let after = tmux.wait_for("exit", |s| s.contains("EXIT="));
+    let after = tmux.wait_for_exit();
     assert!(after.contains("EXIT=143"), "{after}");
     tmux.assert_restored(&after);
 }

@@ -94,6 +94,14 @@ impl Tmux {
         String::from_utf8_lossy(&out.stdout).trim().to_owned()
     }
 
+    /// The screen once the command has ended and the shell has printed `stty -a` after
+    /// `EXIT=`: waiting for `EXIT=` alone races the `stty` output under load.
+    pub fn wait_for_exit(&self) -> String {
+        self.wait_for("the exit status and stty -a", |s| {
+            s.contains("EXIT=") && s.contains("icanon") && s.contains("echo")
+        })
+    }
+
     /// After the command ended: the terminal was restored — the alternate screen left,
     /// the line discipline canonical and echoing again (`stty -a`'s output on `screen`).
     pub fn assert_restored(&self, screen: &str) {
