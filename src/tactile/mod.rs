@@ -13,7 +13,8 @@
 //!    least-squares refinement of each peak ([`line_fit`]);
 //! 6. [`sides`]: the Hough lines paired into the peg's two long sides and its end;
 //! 7. [`strip_fit`]: a model-based fit of the peg's footprint (two parallel long sides,
-//!    visible ends) to the taxels near its boundary, for noisy frames;
+//!    visible ends) to the taxels near its boundary, for noisy frames, after
+//!    [`boundary_flips`] has undone the isolated flips next to the patch;
 //! 8. [`preimage`]: the footprint centred in the set of all footprints that reproduce
 //!    the frame (its posterior mean), over the taxels' convex hulls ([`hull`]);
 //! 9. [`pose`]: the fusion of the estimates into a [`ContactPose`] with a confidence,
