@@ -8,13 +8,15 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 use crate::cli::sensor_select::{SelectOptions, build_scanner};
 use crate::cli::sensor_spec::SensorSpec;
-use anyhow::{Context, bail};
+use anyhow::{Context, anyhow, bail};
 use clap::{Args, Subcommand};
 use reorient::record::replay::ReplaySpeed;
-use reorient::scan::procedure::{next_frame, sweep_areas};
+use reorient::scan::procedure::{
+    HoldTestError, next_frame, record_hold_areas, record_hold_levels, sweep_areas,
+};
 use reorient::scan::sim::{SimConfig, SimScanner, default_scene};
 use reorient::scan::{Frame, Hello, ScanSettings, Scanner, VirtualClock};
-use reorient::tactile::calibration::creep_area::{AreaSample, fit_creep_from_areas};
+use reorient::tactile::calibration::creep_area::fit_creep_from_areas;
 use reorient::tactile::calibration::file::{
     CreepCalibration, CreepFitSource, SensorIdentity, ThresholdCalibration,
 };
@@ -497,14 +499,15 @@ fn creep_from_levels(
     start(scanner, common, settings(args.rate, FrameMode::Raw))?;
     let taxels = usize::from(hello.rows) * usize::from(hello.cols);
     let mut recorder = HoldRecorder::new(taxels, DEFAULT_TOUCHED_LEVEL);
-    let mut first_s = None;
-    while let Some(frame) = next_frame(scanner)? {
-        let t0 = *first_s.get_or_insert(frame.device_time_s);
-        recorder.note(frame.device_time_s, raw_levels(&frame, &common.sensor)?);
-        if frame.device_time_s - t0 >= args.duration {
-            break;
+    record_hold_levels(scanner, args.duration, &mut recorder).map_err(|e| match e {
+        HoldTestError::NoRawLevels => anyhow!(
+            "--sensor {}: {e}; use --comparator for a hold test on the comparator's areas",
+            common.sensor
+        ),
+        other => {
+            anyhow::Error::new(other).context(format!("--sensor {}: the hold test", common.sensor))
         }
-    }
+    })?;
     let options = CreepFitOptions {
         per_taxel: args.per_taxel,
         ..CreepFitOptions::default()
@@ -555,24 +558,8 @@ fn creep_from_areas(args: &CreepArgs, scanner: &mut dyn Scanner) -> anyhow::Resu
     let sweep: Vec<SweepPoint> = sweep_areas(scanner, &levels, 1).with_context(context)?;
     scanner.deactivate().with_context(context)?;
     start(scanner, common, settings(args.rate, FrameMode::Bits))?;
-    let mut hold = Vec::new();
-    for &level in args.levels.iter().cycle() {
-        scanner.set_threshold(level).with_context(context)?;
-        let Some(frame) = next_frame(scanner)? else {
-            break;
-        };
-        let loaded_s = frame.device_time_s - onset_s;
-        if frame.threshold == level {
-            hold.push(AreaSample {
-                loaded_s,
-                level,
-                area: frame.on_count() as f64,
-            });
-        }
-        if loaded_s >= args.duration {
-            break;
-        }
-    }
+    let hold =
+        record_hold_areas(scanner, &args.levels, onset_s, args.duration).with_context(context)?;
     let fit = fit_creep_from_areas(&sweep, &hold).with_context(context)?;
     let section = CreepCalibration::from_area_fit(&fit, hold.last().map_or(0.0, |s| s.loaded_s));
     let text = format!(
