@@ -11,6 +11,7 @@ use reorient::runtime::scenario::{Scenario, Sensing};
 use reorient::tactile::calibration::{
     Calibration, SensorIdentity, default_calibration_path, load_calibration,
 };
+use reorient::tui::calibration::CalibrationOut;
 use reorient::tui::demo::{Demo, dashboard_scenario};
 use reorient::tui::reach_shading::{ReachSettings, ReachShading};
 use reorient::tui::{App, DashboardError, keys, run_live};
@@ -168,15 +169,6 @@ pub fn run(args: DashboardArgs) -> Result<()> {
     )
 }
 
-/// Where the calibration view's `w` writes, and whether it may replace a file there.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct CalibrationOut {
-    pub path: String,
-    pub force: bool,
-    /// The path is the default location, whose directory `w` may make.
-    pub default_location: bool,
-}
-
 /// Where `w` writes: `explicit` if given, else the file the calibration in force came
 /// from, else the default location ([`default_calibration_path`]), else
 /// `calibration.toml` here (neither `XDG_CONFIG_HOME` nor `HOME` set); `force` as given.
@@ -186,7 +178,7 @@ pub fn calibration_out(
     force: bool,
 ) -> CalibrationOut {
     let named = explicit.or(loaded).map(Path::to_path_buf);
-    let default_location = named.is_none();
+    let make_dir = named.is_none();
     let config_home = std::env::var_os("XDG_CONFIG_HOME").map(PathBuf::from);
     let home = std::env::var_os("HOME").map(PathBuf::from);
     let path = named
@@ -195,7 +187,7 @@ pub fn calibration_out(
     CalibrationOut {
         path: path.display().to_string(),
         force,
-        default_location,
+        make_dir,
     }
 }
 
@@ -258,9 +250,8 @@ fn open_with(
             })
             .context("cannot start the live commands' thread")?;
     }
-    let mut app = App::live(true, calibration_out.path);
-    app.calibration_force = calibration_out.force;
-    app.calibration_make_dir = calibration_out.default_location;
+    let mut app = App::live(true, String::new());
+    app.calibration_out = calibration_out;
     // The identity `w` writes: the Hello of the simulated sensor the loop reads.
     if let Sensing::Tactile(sim) = &sensing {
         app.calibration.sensor = Some(SensorIdentity::from_hello(&sim.hello()));

@@ -189,17 +189,15 @@ impl PegSim {
                         record.bits = on.iter().map(|&b| u8::from(b)).collect();
                     }
                 }
-                let bits = record.bits.iter().map(|&b| b == 1).collect();
-                self.telemetry.publish(&Telemetry::Frame(record));
-                // The levels go to the pose (its grey-level fit) unless creep
-                // compensation rewrote the bits from them.
-                let image = match (&frame.raw, chain.compensating) {
-                    (Some(raw), false) if frame.threshold > 0 => {
-                        ContactImage::from_raw(raw.clone(), frame.threshold)
-                    }
-                    _ => ContactImage::from_bits(bits),
+                // The levels go to the pose (its grey-level fit, as `Frame::contact_image`
+                // gives them) unless creep compensation rewrote the bits from them.
+                let image = if chain.compensating {
+                    ContactImage::from_bits(record.bits.iter().map(|&b| b == 1).collect())
+                } else {
+                    frame.contact_image()
                 }
                 .map_err(|e| e.to_string())?;
+                self.telemetry.publish(&Telemetry::Frame(record));
                 let result = chain.estimator.estimate(&image);
                 self.telemetry
                     .publish(&Telemetry::Pose(PoseRecord::of_result(

@@ -4,7 +4,7 @@
 
 use crossterm::event::{KeyCode, KeyEvent};
 
-use super::calibration::CalibrationState;
+use super::calibration::{CalibrationOut, CalibrationState};
 use super::keys::{Action, Views, action_for};
 use super::notice::{Notices, Tone};
 use super::picture::LoopPicture;
@@ -14,6 +14,7 @@ use crate::control::Gains;
 use crate::geometry::Pose;
 use crate::plan::Strategy;
 use crate::plan::reach::ReachMap;
+use crate::tactile::calibration::load::load_calibration_from;
 use crate::tactile::calibration::{Calibration, calibration_to_update};
 use crate::telemetry::records::pose_of_array;
 use crate::telemetry::{LoopCommand, Telemetry};
@@ -98,12 +99,8 @@ pub struct App {
     pub replay: Option<Replay>,
     /// Telemetry records this dashboard lost by falling behind.
     pub telemetry_dropped: u64,
-    /// The calibration file `w` writes (`--out`).
-    pub calibration_path: String,
-    /// `--force`: `w` may replace a calibration file already there.
-    pub calibration_force: bool,
-    /// The path is the default location: `w` makes its directory if it is missing.
-    pub calibration_make_dir: bool,
+    /// Where and how `w` writes the calibration.
+    pub calibration_out: CalibrationOut,
     /// Colours are off (NO_COLOR): the images and overlays are drawn as glyphs.
     pub plain: bool,
     /// The continuous demonstration ([`super::demo`]).
@@ -133,9 +130,10 @@ impl App {
             calibration: CalibrationState::default(),
             replay: None,
             telemetry_dropped: 0,
-            calibration_path: calibration_path.into(),
-            calibration_force: false,
-            calibration_make_dir: false,
+            calibration_out: CalibrationOut {
+                path: calibration_path.into(),
+                ..CalibrationOut::default()
+            },
             plain: super::heatmap::colours_off(),
             demo: super::demo::Demo::default(),
             reach: None,
@@ -190,7 +188,6 @@ impl App {
         let Some(action) = action_for(self.view.keys(), &key) else {
             return Vec::new();
         };
-
         if self.help && !matches!(action, Action::Help | Action::Close | Action::Quit) {
             self.help = false;
         }
@@ -429,21 +426,19 @@ impl App {
                 return Vec::new();
             }
         };
-        let path = std::path::Path::new(&self.calibration_path);
-        if path.exists() && !self.calibration_force {
-            let held = std::fs::read_to_string(path)
-                .map_err(|e| e.to_string())
-                .and_then(|text| Calibration::from_toml(&text).map_err(|e| e.to_string()))
-                .map_or_else(
-                    |why| format!("not a readable calibration: {why}"),
-                    |old| old.summary(),
-                );
+        let path = std::path::Path::new(&self.calibration_out.path);
+        if path.exists() && !self.calibration_out.force {
+            let held = match load_calibration_from(Some(path), None) {
+                Ok(Some((old, _))) => old.summary(),
+                Ok(None) => "no calibration".to_string(),
+                Err(why) => format!("not a readable calibration: {why}"),
+            };
             self.say(
                 Tone::Refused,
                 format!(
                     "calibration not written: {} exists ({held}); start the dashboard with \
                      --force to replace it, or --out another file",
-                    self.calibration_path
+                    self.calibration_out.path
                 ),
             );
             return Vec::new();

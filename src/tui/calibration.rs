@@ -35,6 +35,17 @@ pub struct TracePoint {
     pub mean_level: f64,
 }
 
+/// Where the calibration view's `w` writes, and how (`dashboard --out`, `--force`).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct CalibrationOut {
+    pub path: String,
+    /// `w` may replace a calibration file already at `path` (merged when it is the same
+    /// kind of sensor's).
+    pub force: bool,
+    /// `path` is the default location: `w` makes its directory if it is missing.
+    pub make_dir: bool,
+}
+
 /// A hold test in progress.
 #[derive(Debug, Clone)]
 pub struct Hold {

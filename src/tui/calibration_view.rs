@@ -45,7 +45,7 @@ pub fn calibration_lines(app: &App) -> Vec<Line<'static>> {
     lines.push(Line::from(""));
     lines.push(Line::from(format!(
         "file {}  (w writes)",
-        app.calibration_path
+        app.calibration_out.path
     )));
     if let Some(saved) = &c.saved {
         lines.push(Line::from(match saved {

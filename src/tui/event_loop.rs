@@ -300,9 +300,9 @@ fn carry_out(
                 None => app.say(Tone::Refused, "recording is unavailable"),
             },
             Effect::SaveCalibration(calibration) => {
-                let path = app.calibration_path.clone();
+                let path = app.calibration_out.path.clone();
                 let result = calibration
-                    .write_atomically(std::path::Path::new(&path), app.calibration_make_dir)
+                    .write_atomically(std::path::Path::new(&path), app.calibration_out.make_dir)
                     .map(|()| format!("{path}: {}", calibration.summary()))
                     .map_err(|e| e.to_string());
                 match &result {

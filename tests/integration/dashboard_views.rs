@@ -187,7 +187,7 @@ fn a_hold_test_fits_the_creep_and_compensation_shrinks_the_patch_back() {
     assert!(area(&app) > compensated);
     // w: the calibration file holds the fitted law.
     let dir = tempfile::tempdir().unwrap();
-    app.calibration_path = dir.path().join("c.toml").display().to_string();
+    app.calibration_out.path = dir.path().join("c.toml").display().to_string();
     app.calibration.sensor = Some(SensorIdentity::from_hello(&SimConfig::seeded(3).hello()));
     let [Effect::SaveCalibration(cal)] = &app.handle_key(key(KeyCode::Char('w')))[..] else {
         panic!("no save");
@@ -208,7 +208,7 @@ fn w_writes_the_sensors_hello_and_no_creep_without_a_fit_and_replaces_only_with_
     app.view = View::Calibration;
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("reorient/calibration.toml");
-    app.calibration_path = path.display().to_string();
+    app.calibration_out.path = path.display().to_string();
     // Before the sensor's Hello there is no identity to write: refused with the reason.
     assert!(app.handle_key(key(KeyCode::Char('w'))).is_empty());
     assert!(
@@ -245,7 +245,7 @@ fn w_writes_the_sensors_hello_and_no_creep_without_a_fit_and_replaces_only_with_
         "{refused}"
     );
     // With --force, merged into the same sensor's file: its creep law is kept.
-    app.calibration_force = true;
+    app.calibration_out.force = true;
     let mut with_law = cal.clone();
     with_law.creep = Some(CreepCalibration {
         coefficient: 2.0,
