@@ -153,18 +153,23 @@ struct Row {
     errors: Errors,
 }
 
+/// The accuracy sets' random poses of `peg` (the `i`-th of [`PEGS`]): the long peg always
+/// crosses the pad (inset 8 mm); the short one may lie wholly on it (inset 10 mm).
+fn accuracy_poses(i: usize, peg: &Peg) -> Vec<PegPose> {
+    let inset = if peg.length > 60.0 { 8.0 } else { 10.0 };
+    random_poses(
+        peg,
+        FRAMES_PER_PEG,
+        0x7AC7_11E0 + i as u64,
+        inset,
+        MIN_ASPECT,
+    )
+}
+
 fn all_rows() -> Vec<Row> {
     let mut rows = Vec::new();
     for (i, peg) in PEGS.iter().enumerate() {
-        // The long peg always crosses the pad; the short one may lie wholly on it.
-        let inset = if peg.length > 60.0 { 8.0 } else { 10.0 };
-        let poses = random_poses(
-            peg,
-            FRAMES_PER_PEG,
-            0x7AC7_11E0 + i as u64,
-            inset,
-            MIN_ASPECT,
-        );
+        let poses = accuracy_poses(i, peg);
         let clean: Vec<ContactImage> = poses.iter().map(|p| render_frame(peg, p)).collect();
         let mut rng = SplitMix64(0xF11F + i as u64);
         let flipped: Vec<ContactImage> = clean
@@ -356,14 +361,7 @@ fn a_width_prior_is_no_worse_than_none() {
         "peg", "poses", "frames", "method", "RMS (°)", "worst (°)", "centroid RMS"
     );
     for (i, peg) in PEGS.iter().enumerate() {
-        let inset = if peg.length > 60.0 { 8.0 } else { 10.0 };
-        let random = random_poses(
-            peg,
-            FRAMES_PER_PEG,
-            0x7AC7_11E0 + i as u64,
-            inset,
-            MIN_ASPECT,
-        );
+        let random = accuracy_poses(i, peg);
         let turning = turning_grasp_poses(peg, FRAMES_PER_PEG, MIN_ASPECT);
         assert!(
             turning.len() > 200,
