@@ -20,15 +20,18 @@
 use nalgebra::Complex;
 
 use crate::control::placement::place_plant_poles;
-use crate::control::{Command, Gains, PushLaw};
+use crate::control::{Command, ControlError, Gains, PushLaw};
 use crate::estimate::{PathReference, PathState, PegObservation, path_state};
 use crate::geometry::Pose;
 use crate::geometry::pad::pad_side;
 use crate::geometry::{Vec2, unit};
 use crate::mechanics::PushGeometry;
 use crate::plan::multi_push::{self, MultiPushConfig, MultiPushRequest, pushed_end};
-use crate::plan::{Plan, PlanLimits, PlanRequest, RadiusRule, Strategy, Workspace, plan};
-use crate::plant::{Plant, PlantState};
+use crate::plan::{
+    Plan, PlanError, PlanLimits, PlanRequest, RadiusRule, Strategy, Workspace, plan,
+};
+use crate::plant::{Plant, PlantError, PlantState};
+use crate::world::WorldError;
 use crate::world::peg::{InGraspPeg, PegEnd};
 
 /// How the sequencer picks its gains for each segment.
@@ -123,6 +126,32 @@ impl Default for ReorientConfig {
     }
 }
 
+/// Why the sequencer cannot plan or track a push. The loop stops with its text
+/// ([`Decision::NoPlan`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SequencerError {
+    /// The peg's push geometry at the pose (off the pad, the pusher in the grasp, …).
+    #[error("push geometry: {0}")]
+    Geometry(WorldError),
+    /// The multi-push planner refused or found nothing.
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+    /// The thesis's strategies found plans, none feasible.
+    #[error("no {strategy} plan stays within |θ| ≤ {band_deg:.0}° and on the pad")]
+    NoFeasiblePlan {
+        strategy: &'static str,
+        band_deg: f64,
+    },
+    #[error("grasp margin must be finite and ≥ 0 mm, got {0}")]
+    BadGraspMargin(f64),
+    /// The plant of a segment (V0, δ or ρ out of range).
+    #[error(transparent)]
+    Plant(#[from] PlantError),
+    /// The gains, the pole placement or the saturation of the push law.
+    #[error(transparent)]
+    Control(#[from] ControlError),
+}
+
 /// The plan request the sequencer makes for the peg at `pose`: its push geometry, the band,
 /// the pad as the workspace of the peg's centre, and the pad grown by
 /// [`ReorientConfig::grasp_margin`] as where the pushed end must never be.
@@ -130,10 +159,10 @@ pub fn plan_request(
     config: &ReorientConfig,
     peg: &InGraspPeg,
     pose: &Pose,
-) -> Result<PlanRequest, String> {
+) -> Result<PlanRequest, SequencerError> {
     let geometry: PushGeometry = peg
         .push_geometry(pose, config.band, None)
-        .map_err(|e| format!("push geometry: {e}"))?;
+        .map_err(SequencerError::Geometry)?;
     Ok(PlanRequest {
         geometry,
         far_contact: None,
@@ -146,7 +175,7 @@ pub fn plan_request(
 /// The limits every step of the sequencer's plans keeps: the band, the pad as the
 /// workspace of the peg's centre, and the pad grown by [`ReorientConfig::grasp_margin`]
 /// as where the pushed end must never be.
-pub fn peg_limits(config: &ReorientConfig) -> Result<PlanLimits, String> {
+pub fn peg_limits(config: &ReorientConfig) -> Result<PlanLimits, SequencerError> {
     let side = pad_side();
     let pad = Workspace {
         min: Vec2::new(0.0, 0.0),
@@ -154,7 +183,7 @@ pub fn peg_limits(config: &ReorientConfig) -> Result<PlanLimits, String> {
     };
     let m = config.grasp_margin;
     if !(m.is_finite() && m >= 0.0) {
-        return Err(format!("grasp margin must be finite and ≥ 0 mm, got {m}"));
+        return Err(SequencerError::BadGraspMargin(m));
     }
     let jaw = Workspace {
         min: pad.min - Vec2::new(m, m),
@@ -205,7 +234,7 @@ pub fn feasible_plan(
     peg: &InGraspPeg,
     pose: &Pose,
     target: &Pose,
-) -> Result<Plan, String> {
+) -> Result<Plan, SequencerError> {
     if config.strategy == Strategy::MultiPush {
         return multi_push_plan(config, peg, pose, target, PegEnd::Minus, true);
     }
@@ -222,7 +251,7 @@ pub fn multi_push_plan(
     target: &Pose,
     end: PegEnd,
     robust: bool,
-) -> Result<Plan, String> {
+) -> Result<Plan, SequencerError> {
     let mut settings = MultiPushConfig {
         push_speed_mm_s: config.v0,
         initial_end: Some(end),
@@ -231,11 +260,8 @@ pub fn multi_push_plan(
     if !robust {
         settings.margin = None;
     }
-    let request = MultiPushRequest::for_peg(peg, pose, config.band, config.grasp_margin, settings)
-        .map_err(|e| e.to_string())?;
-    multi_push::plan(pose, target, &request)
-        .map(|p| p.to_plan())
-        .map_err(|e| e.to_string())
+    let request = MultiPushRequest::for_peg(peg, pose, config.band, config.grasp_margin, settings)?;
+    Ok(multi_push::plan(pose, target, &request)?.to_plan())
 }
 
 /// As [`feasible_plan`] with the request already made (it depends on `pose` only: the
@@ -245,17 +271,14 @@ pub fn feasible_plan_for(
     request: &PlanRequest,
     pose: &Pose,
     target: &Pose,
-) -> Result<Plan, String> {
-    let plans = plan(config.strategy, pose, target, request).map_err(|e| e.to_string())?;
+) -> Result<Plan, SequencerError> {
+    let plans = plan(config.strategy, pose, target, request)?;
     plans
         .into_iter()
         .find(|p| p.is_feasible(config.locus_tolerance))
-        .ok_or_else(|| {
-            format!(
-                "no {} plan stays within |θ| ≤ {:.0}° and on the pad",
-                config.strategy.name(),
-                config.band.1.to_degrees()
-            )
+        .ok_or(SequencerError::NoFeasiblePlan {
+            strategy: config.strategy.name(),
+            band_deg: config.band.1.to_degrees(),
         })
 }
 
@@ -386,10 +409,10 @@ impl Reorienter {
 
     /// Track with fixed `gains` from now on: the segment being tracked keeps its place
     /// and its integral state.
-    pub fn set_gains(&mut self, gains: Gains) -> Result<(), String> {
+    pub fn set_gains(&mut self, gains: Gains) -> Result<(), SequencerError> {
         // The same checks as gains given on the command line: each finite.
         let values: Vec<f64> = gains.row().iter().copied().collect();
-        Gains::from_slice(&values).map_err(|e| e.to_string())?;
+        Gains::from_slice(&values)?;
         self.config.gains = GainDesign::Fixed(gains);
         if let Some(t) = self.tracking.take() {
             let h = t.h;
@@ -417,7 +440,7 @@ impl Reorienter {
     }
 
     /// Plan from `pose` and set up the first segment's tracking.
-    fn replan(&mut self, pose: &Pose) -> Result<(), String> {
+    fn replan(&mut self, pose: &Pose) -> Result<(), SequencerError> {
         let best = if self.config.strategy == Strategy::MultiPush {
             self.fresh_multi_push_plan(pose)?
         } else {
@@ -429,13 +452,13 @@ impl Reorienter {
 
     /// A multi-push plan from `pose` with the pusher where it is: robust, else with the
     /// nominal limits.
-    fn fresh_multi_push_plan(&self, pose: &Pose) -> Result<Plan, String> {
+    fn fresh_multi_push_plan(&self, pose: &Pose) -> Result<Plan, SequencerError> {
         let (c, peg, target, end) = (&self.config, &self.peg, &self.target, self.end);
         multi_push_plan(c, peg, pose, target, end, true)
             .or_else(|why| multi_push_plan(c, peg, pose, target, end, false).map_err(|_| why))
     }
 
-    fn track(&self, plan: Plan, index: usize) -> Result<Tracking, String> {
+    fn track(&self, plan: Plan, index: usize) -> Result<Tracking, SequencerError> {
         let step = plan.steps[index];
         let path = PathReference::of_step(&step);
         let delta = step.geometry.delta;
@@ -444,20 +467,18 @@ impl Reorienter {
                 Plant::curvilinear(self.config.v0, delta, rho, [centre.x, centre.y])
             }
             PathReference::Line { .. } => Plant::straight_line(self.config.v0, delta),
-        }
-        .map_err(|e| e.to_string())?;
+        }?;
         let gains = match &self.config.gains {
             GainDesign::Fixed(g) => *g,
             GainDesign::Poles(poles) => {
-                let placed = place_plant_poles(&plant, poles).map_err(|e| e.to_string())?;
-                Gains::from_slice(placed.ackermann.as_slice()).map_err(|e| e.to_string())?
+                let placed = place_plant_poles(&plant, poles)?;
+                Gains::from_slice(placed.ackermann.as_slice())?
             }
         };
         // The world is the nonlinear plant: track the arc's exact steady state.
         let law = PushLaw::for_plant(&plant, gains)
             .with_exact_feed_forward()
-            .with_saturation(self.config.saturation)
-            .map_err(|e| e.to_string())?;
+            .with_saturation(self.config.saturation)?;
         Ok(Tracking {
             plan,
             index,
@@ -485,7 +506,7 @@ impl Reorienter {
         if self.tracking.is_none()
             && let Err(why) = self.replan(&seen.pose)
         {
-            return Decision::NoPlan(why);
+            return Decision::NoPlan(why.to_string());
         }
         // Move on when the tracked segment is done: the next step of the plan, or a new
         // plan from where the peg is (§7.2).
@@ -506,7 +527,7 @@ impl Reorienter {
                 let plan = t.plan.clone();
                 match self.track(plan, next) {
                     Ok(tracking) => self.tracking = Some(tracking),
-                    Err(why) => return Decision::NoPlan(why),
+                    Err(why) => return Decision::NoPlan(why.to_string()),
                 }
             } else {
                 if let Some(out_of_replans) =
@@ -515,7 +536,7 @@ impl Reorienter {
                     return out_of_replans;
                 }
                 if let Err(why) = self.replan(&seen.pose) {
-                    return Decision::NoPlan(why);
+                    return Decision::NoPlan(why.to_string());
                 }
             }
         }
@@ -541,9 +562,9 @@ impl Reorienter {
                         self.tracking = Some(tracking);
                         self.push_decision(seen, dt)
                     }
-                    Err(why) => Decision::NoPlan(why),
+                    Err(why) => Decision::NoPlan(why.to_string()),
                 },
-                Err(why) => Decision::NoPlan(why),
+                Err(why) => Decision::NoPlan(why.to_string()),
             };
         };
         let state = path_state(&t.path, &seen.estimator);
@@ -572,7 +593,7 @@ impl Reorienter {
                         self.tracking = Some(tracking);
                         self.push_decision(seen, dt)
                     }
-                    Err(why) => Decision::NoPlan(why),
+                    Err(why) => Decision::NoPlan(why.to_string()),
                 };
             }
         }
@@ -588,7 +609,7 @@ impl Reorienter {
                 let plan = t.plan.clone();
                 self.track(plan, t.index + 1)
             }
-            Err(why) if done => return Decision::NoPlan(why),
+            Err(why) if done => return Decision::NoPlan(why.to_string()),
             // Off the path with no new plan: keep tracking; the feedback may bring it back.
             Err(_) => {
                 // The push goes on: it has not ended after all.
@@ -604,7 +625,7 @@ impl Reorienter {
                 self.tracking = Some(tracking);
                 self.push_decision(seen, dt)
             }
-            Err(why) => Decision::NoPlan(why),
+            Err(why) => Decision::NoPlan(why.to_string()),
         }
     }
 

@@ -12,7 +12,9 @@ use crate::arm::board::drive::{
 };
 use crate::arm::board::sim::{SimBoard, SimBoardConfig};
 use crate::arm::board::{Axis, AxisSet, Board, BoardError, BoardSetup, StopKind};
-use crate::arm::cartesian::{CartesianConfig, CartesianVelocityController, ToolVelocity};
+use crate::arm::cartesian::{
+    CartesianConfig, CartesianError, CartesianVelocityController, ToolVelocity,
+};
 use crate::arm::kinematics::JointPositions;
 use crate::geometry::{Vec2, rotation};
 
@@ -93,6 +95,17 @@ impl ArmFrame {
     }
 }
 
+/// Why an arm cannot be set up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RigError {
+    /// The board refused its configuration or activation (or a sim board its settings).
+    #[error(transparent)]
+    Board(#[from] BoardError),
+    /// The cartesian controller's settings (limits, acceleration words).
+    #[error(transparent)]
+    Controller(#[from] CartesianError),
+}
+
 /// The arm: board, encoders, controller and placement.
 pub struct ArmRig<B: Board = SimBoard> {
     pub frame: ArmFrame,
@@ -103,7 +116,7 @@ pub struct ArmRig<B: Board = SimBoard> {
 impl ArmRig<SimBoard> {
     /// An arm on a sim board, homed at mid travel with its link along `heading` (rad), its
     /// tip at `tip`.
-    pub fn new(config: CartesianConfig, tip: Vec2, heading: f64) -> Result<Self, String> {
+    pub fn new(config: CartesianConfig, tip: Vec2, heading: f64) -> Result<Self, RigError> {
         Self::sim(ArmFrame::homed_along(config, tip, heading))
     }
 
@@ -114,16 +127,15 @@ impl ArmRig<SimBoard> {
         tip: Vec2,
         base_angle: f64,
         home: JointPositions,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, RigError> {
         Self::sim(ArmFrame::placed(config, tip, base_angle, home))
     }
 
-    fn sim(frame: ArmFrame) -> Result<Self, String> {
+    fn sim(frame: ArmFrame) -> Result<Self, RigError> {
         let board = SimBoard::new(SimBoardConfig {
             conversion: frame.config.conversion,
             ..SimBoardConfig::default()
-        })
-        .map_err(|e| e.to_string())?;
+        })?;
         Self::on_board(frame, board)
     }
 
@@ -168,18 +180,15 @@ impl<B: Board> ArmRig<B> {
     /// An arm on `board` at `frame`: the board is configured with the controller's
     /// acceleration words (loaded once, so later velocity changes never change them during
     /// motion) and activated.
-    pub fn on_board(frame: ArmFrame, mut board: B) -> Result<Self, String> {
-        let controller =
-            CartesianVelocityController::new(frame.config).map_err(|e| e.to_string())?;
-        let (prismatic_acc, revolute_acc) =
-            controller.acceleration_words().map_err(|e| e.to_string())?;
+    pub fn on_board(frame: ArmFrame, mut board: B) -> Result<Self, RigError> {
+        let controller = CartesianVelocityController::new(frame.config)?;
+        let (prismatic_acc, revolute_acc) = controller.acceleration_words()?;
         board
             .configure(&BoardSetup {
                 acceleration: [revolute_acc, prismatic_acc],
                 ..BoardSetup::default()
             })
-            .and_then(|()| board.activate())
-            .map_err(|e| e.to_string())?;
+            .and_then(|()| board.activate())?;
         Ok(Self {
             frame,
             board,

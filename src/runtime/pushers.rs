@@ -116,6 +116,7 @@ impl Pushers {
             let heading = peg.ptl_heading(start).map_err(|e| e.to_string())?;
             let contact = start.to_world(peg.contact_local());
             ArmRig::new(cartesian, contact - inward(start, end) * offset, heading)
+                .map_err(|e| e.to_string())
         };
         Ok(Self {
             minus: home(PegEnd::Minus, 0.0)?,

@@ -207,7 +207,7 @@ pub fn obey_operator(
             CommandEffect::Nothing
         }
         LoopCommand::SetGains(gains) => {
-            reorienter.set_gains(gains)?;
+            reorienter.set_gains(gains).map_err(|e| e.to_string())?;
             CommandEffect::Nothing
         }
         LoopCommand::SetThreshold(level) => CommandEffect::Threshold(level),

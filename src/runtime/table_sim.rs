@@ -588,7 +588,7 @@ pub fn run_table_experiment(config: &TableSimConfig) -> Result<TableRun, String>
     let mut world = SlidingWorld::new(block, start).map_err(|e| e.to_string())?;
     let tip = world.pusher_point(&start);
     let (rails, home) = rail_placement(config, tip, heading)?;
-    let mut arm = ArmRig::placed(config.cartesian, tip, rails, home)?;
+    let mut arm = ArmRig::placed(config.cartesian, tip, rails, home).map_err(|e| e.to_string())?;
     let mut h = 0.0;
     let mut samples = Vec::new();
     let steps = (config.duration / config.control_dt).round() as usize;

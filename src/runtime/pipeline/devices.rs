@@ -102,7 +102,7 @@ pub fn open(config: &PipelineConfig, threads: &mut Threads) -> Result<Devices, P
             (board, None, format!("serial {path}"))
         }
     };
-    let arm = ArmRig::on_board(frame, board).map_err(PipelineError::Board)?;
+    let arm = ArmRig::on_board(frame, board).map_err(|e| PipelineError::Board(e.to_string()))?;
     let (scanner, scanner_label) = open_scanner(config, truth.as_ref(), threads)?;
     let world = match (truth.clone(), motion) {
         (Some(truth), Some(motion)) => Some(WorldParts {
