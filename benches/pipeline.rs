@@ -4,17 +4,20 @@
 //! (seed 7, 4 mm), repeated as often as criterion asks for cycles.
 //!
 //! One criterion iteration is one control cycle and its measured time that cycle's
-//! latency (`iter_custom`), so criterion's estimate is the mean latency; the median and
-//! 99th percentile over every cycle measured are printed per backend. (How many times
-//! faster than real time the virtual-clock simulation runs is `benches/runtime.rs`.)
+//! latency (`iter_custom`), so criterion's estimate is the mean latency. After it, per
+//! backend, [`REPORT_RUNS`] more runs give the report: the median and 99th percentile of
+//! the latency, the same of each stage of the path ([`Stage`]), and the process's CPU time
+//! (user + system, `getrusage`) per control cycle, with the load average at the time.
+//! (How many times faster than real time the virtual-clock simulation runs is
+//! `benches/runtime.rs`.)
 
 use std::collections::VecDeque;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
 use reorient::geometry::Pose;
 use reorient::plan::Strategy;
-use reorient::runtime::pipeline::latency::median_p99;
+use reorient::runtime::pipeline::latency::{Stage, StageTimes, median_p99};
 use reorient::runtime::pipeline::{BoardBackend, Pipeline, PipelineConfig, SensorBackend};
 use reorient::runtime::scenario::Scenario;
 use reorient::scan::sim::SimConfig;
@@ -28,24 +31,101 @@ fn axial_push() -> Scenario {
     config
 }
 
+/// Runs measured for the report after criterion's, per backend (~65 cycles each).
+const REPORT_RUNS: usize = 10;
+
+/// One run: the latencies (s) of the cycles that commanded the board, their stage times,
+/// and the number of frames the loop handled.
+struct Run {
+    latencies: Vec<f64>,
+    stages: Vec<StageTimes>,
+    frames: usize,
+}
+
+fn run(sensor: &SensorBackend, board: &BoardBackend) -> Option<Run> {
+    let config = PipelineConfig::of_sim(&axial_push(), sensor.clone(), board.clone());
+    let mut pipeline = Pipeline::new(config).ok()?;
+    let sub = pipeline.telemetry.subscribe(1 << 16);
+    let stages = pipeline.time_stages(1 << 12);
+    let handle = pipeline.start().ok()?;
+    let _ = handle.wait();
+    let mut latencies = Vec::new();
+    let mut frames = 0;
+    for record in sub.receiver.try_iter() {
+        match record {
+            Telemetry::Cycle(c) => latencies.extend(c.latency_s),
+            Telemetry::Frame(_) => frames += 1,
+            _ => {}
+        }
+    }
+    Some(Run {
+        latencies,
+        stages: stages.try_iter().collect(),
+        frames,
+    })
+}
+
 /// One run's cycle latencies (s).
 fn run_latencies(sensor: &SensorBackend, board: &BoardBackend) -> Vec<f64> {
-    let config = PipelineConfig::of_sim(&axial_push(), sensor.clone(), board.clone());
-    let Ok(mut pipeline) = Pipeline::new(config) else {
-        return Vec::new();
+    run(sensor, board).map_or_else(Vec::new, |r| r.latencies)
+}
+
+/// The process's CPU time so far (user + system, s).
+fn process_cpu_s() -> f64 {
+    // SAFETY: getrusage writes one `rusage` into the zeroed struct it is given.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut usage) } != 0 {
+        return f64::NAN;
+    }
+    let s = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    s(usage.ru_utime) + s(usage.ru_stime)
+}
+
+fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .map(|l| l.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_else(|_| "unknown".into())
+}
+
+/// [`REPORT_RUNS`] runs on `sensor` and `board`: latency, stages and CPU, printed.
+fn report(name: &str, sensor: &SensorBackend, board: &BoardBackend) {
+    let (cpu0, wall0) = (process_cpu_s(), Instant::now());
+    let runs: Vec<Run> = (0..REPORT_RUNS)
+        .filter_map(|_| run(sensor, board))
+        .collect();
+    let (cpu, wall) = (process_cpu_s() - cpu0, wall0.elapsed().as_secs_f64());
+    let frames: usize = runs.iter().map(|r| r.frames).sum();
+    let latencies: Vec<f64> = runs.iter().flat_map(|r| r.latencies.clone()).collect();
+    let Some((median, p99)) = median_p99(latencies.clone()) else {
+        eprintln!("{name}: no cycle commanded the board");
+        return;
     };
-    let sub = pipeline.telemetry.subscribe(1 << 16);
-    let Ok(handle) = pipeline.start() else {
-        return Vec::new();
-    };
-    let _ = handle.wait();
-    sub.receiver
-        .try_iter()
-        .filter_map(|r| match r {
-            Telemetry::Cycle(c) => c.latency_s,
-            _ => None,
-        })
-        .collect()
+    let ms = |s: f64| s * 1e3;
+    eprintln!(
+        "{name}: {} runs, {} commanding cycles of {frames} frames, load average {}\n  \
+         frame arrival -> board command: median {:.3} ms, p99 {:.3} ms\n  \
+         CPU (process, user + system): {:.1} us per frame, {:.1} % of one core over {:.2} s",
+        runs.len(),
+        latencies.len(),
+        load_average(),
+        ms(median),
+        ms(p99),
+        cpu / frames.max(1) as f64 * 1e6,
+        cpu / wall * 100.0,
+        wall,
+    );
+    let stages: Vec<StageTimes> = runs.iter().flat_map(|r| r.stages.clone()).collect();
+    for stage in Stage::ALL {
+        let times: Vec<f64> = stages.iter().filter_map(|t| t.of(stage)).collect();
+        if let Some((m, p)) = median_p99(times) {
+            eprintln!(
+                "  {:<24} median {:>8.1} us, p99 {:>8.1} us",
+                stage.name(),
+                m * 1e6,
+                p * 1e6
+            );
+        }
+    }
 }
 
 fn bench(c: &mut Criterion) {
@@ -73,9 +153,11 @@ fn bench(c: &mut Criterion) {
         ),
     ];
     for (name, sensor, board) in backends {
-        let mut all = Vec::new();
         let mut spare = VecDeque::new();
+        // Criterion calls the routine only for the benchmarks its filter selects.
+        let mut selected = false;
         group.bench_function(name, |b| {
+            selected = true;
             b.iter_custom(|iters| {
                 let mut total = Duration::ZERO;
                 for _ in 0..iters {
@@ -85,7 +167,6 @@ fn bench(c: &mut Criterion) {
                             // A run that never commanded the board: nothing to time.
                             return total;
                         }
-                        all.extend_from_slice(&run);
                         spare.extend(run);
                     }
                     if let Some(l) = spare.pop_front() {
@@ -95,14 +176,8 @@ fn bench(c: &mut Criterion) {
                 total
             })
         });
-        match median_p99(all.clone()) {
-            Some((median, p99)) => eprintln!(
-                "{name}: frame arrival → board command over {} cycles: median {:.3} ms, p99 {:.3} ms",
-                all.len(),
-                median * 1e3,
-                p99 * 1e3
-            ),
-            None => eprintln!("{name}: no cycle commanded the board"),
+        if selected {
+            report(name, &sensor, &board);
         }
     }
     group.finish();

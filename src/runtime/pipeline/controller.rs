@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, Sender, never, select};
 
-use super::latency::LatencyWindow;
+use super::latency::{LatencyWindow, Stage, StageTimes, Stamps};
 use super::stages::{Arrived, Posed, ScannerHealth};
 use super::world::SharedTruth;
 use crate::arm::board::drive::DriveError;
@@ -63,6 +63,9 @@ pub struct ControllerParts {
     pub scan_drops: TelemetrySubscriber<Arrived>,
     pub thresholds: Sender<u8>,
     pub refusals: Sender<String>,
+    /// Where each commanding cycle's stage times go, if anyone asked
+    /// ([`super::Pipeline::time_stages`]); a full channel loses them, never waits.
+    pub stage_times: Option<Sender<StageTimes>>,
 }
 
 /// The controller's channels in.
@@ -267,6 +270,8 @@ impl Controller {
 
     /// One frame through estimation, the sequencer and the board.
     fn cycle(&mut self, posed: &Posed) {
+        let mut stamps = posed.stamps;
+        stamps.end(Stage::ToController);
         let now = self.now();
         let arrival = self.secs(posed.arrived.at);
         self.last_frame_at = Some(arrival);
@@ -278,6 +283,7 @@ impl Controller {
         };
         let mut record = None;
         let joints = self.joints(&mut seen);
+        stamps.end(Stage::ReadJoints);
         self.check_world(&mut seen);
         match (&posed.result, joints) {
             (Err(e), _) => seen.sensor_error = Some(e.clone()),
@@ -300,7 +306,14 @@ impl Controller {
                 if self.paused {
                     self.hold();
                 } else if seen.workspace_violation.is_none() {
-                    record = self.push(&observation, q, dt, posed, tactile.confidence, &mut seen);
+                    record = self.push(
+                        &observation,
+                        q,
+                        dt,
+                        tactile.confidence,
+                        &mut seen,
+                        &mut stamps,
+                    );
                 }
             }
         }
@@ -314,11 +327,12 @@ impl Controller {
         observation: &PegObservation,
         q: JointPositions,
         dt: f64,
-        posed: &Posed,
         confidence: f64,
         seen: &mut Observations,
+        stamps: &mut Stamps,
     ) -> Option<CycleRecord> {
         let decision = self.p.reorienter.update(observation, dt);
+        stamps.end(Stage::Decide);
         self.plans
             .publish_if_new(&self.p.reorienter, self.now(), &mut self.p.telemetry);
         let mut latency = None;
@@ -354,9 +368,13 @@ impl Controller {
                 }
                 match self.p.arm.drive_at(q, *direction, *speed, dt) {
                     Ok(()) => {
-                        let l = posed.arrived.at.elapsed().as_secs_f64();
+                        let l = stamps.arrived.elapsed().as_secs_f64();
+                        stamps.end(Stage::Command);
                         self.latency.note(self.now(), l);
                         latency = Some(l);
+                        if let Some(out) = &self.p.stage_times {
+                            let _ = out.try_send(stamps.stage_times());
+                        }
                     }
                     Err(DriveError::Refused(e)) => seen.workspace_violation = Some(e.to_string()),
                     Err(e @ DriveError::Board(_)) => seen.board_error = Some(e.to_string()),

@@ -34,9 +34,10 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Instant;
 
-use crossbeam_channel::{Receiver, Sender, unbounded};
+use crossbeam_channel::{Receiver, Sender, bounded, unbounded};
 
 use self::controller::{ControllerInputs, ControllerParts, run_controller};
+use self::latency::StageTimes;
 use self::stages::{ScannerHealth, ScannerLinks, run_pose, run_scanner};
 use self::world::PhysicsOptions;
 use crate::arm::cartesian::CartesianConfig;
@@ -190,6 +191,7 @@ pub enum PipelineError {
 pub struct Pipeline {
     config: PipelineConfig,
     pub telemetry: TelemetryBus<Telemetry>,
+    stage_times: Option<Sender<StageTimes>>,
 }
 
 /// Background threads to stop and join, in order.
@@ -245,12 +247,26 @@ impl Pipeline {
         Ok(Self {
             config,
             telemetry: TelemetryBus::new(),
+            stage_times: None,
         })
+    }
+
+    /// Where the time of each cycle that commands the board went, stage by stage: the
+    /// first `capacity` such cycles of the run (later ones are not kept, so the loop never
+    /// waits on this reader).
+    pub fn time_stages(&mut self, capacity: usize) -> Receiver<StageTimes> {
+        let (tx, rx) = bounded(capacity.max(1));
+        self.stage_times = Some(tx);
+        rx
     }
 
     /// Open the devices and start the threads.
     pub fn start(self) -> Result<PipelineHandle, PipelineError> {
-        let Pipeline { config, telemetry } = self;
+        let Pipeline {
+            config,
+            telemetry,
+            stage_times,
+        } = self;
         let mut threads = Threads::new();
         // On an error every thread started so far is stopped and joined by `threads`' drop
         // flag; the emulators and the physics thread end at the flag.
@@ -316,6 +332,7 @@ impl Pipeline {
             scan_drops: scan_out,
             thresholds: threshold_tx,
             refusals: refused,
+            stage_times,
         };
         let inputs = ControllerInputs {
             posed: pose_out,

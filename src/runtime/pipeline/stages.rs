@@ -13,6 +13,7 @@ use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, RecvTimeoutError, Sender};
 
+use super::latency::{Stage, Stamps};
 use crate::scan::{Frame, LifecycleState, ScanEvent, ScanStats, Scanner};
 use crate::tactile::{ContactPose, NoPose, PoseConfig, PoseEstimator};
 use crate::telemetry::bus::{TelemetryBus, TelemetrySubscriber};
@@ -30,6 +31,8 @@ pub struct Arrived {
 pub struct Posed {
     pub arrived: Arrived,
     pub result: Result<Result<ContactPose, NoPose>, String>,
+    /// When the frame arrived and passed each stage so far.
+    pub stamps: Stamps,
 }
 
 /// What the scanner thread shares with the controller for the status record.
@@ -119,12 +122,19 @@ pub fn run_pose(
     while !stop.load(Ordering::Relaxed) {
         match input.receiver.recv_timeout(POSE_POLL) {
             Ok(arrived) => {
+                let mut stamps = Stamps::new(arrived.at);
+                stamps.end(Stage::ToPoseThread);
                 let result = arrived
                     .frame
                     .contact_image()
                     .map(|image| estimator.estimate(&image))
                     .map_err(|e| e.to_string());
-                output.publish(&Posed { arrived, result });
+                stamps.end(Stage::Pose);
+                output.publish(&Posed {
+                    arrived,
+                    result,
+                    stamps,
+                });
             }
             Err(RecvTimeoutError::Timeout) => {}
             Err(RecvTimeoutError::Disconnected) => break,
