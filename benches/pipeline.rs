@@ -40,6 +40,9 @@ struct Run {
     latencies: Vec<f64>,
     stages: Vec<StageTimes>,
     frames: usize,
+    /// CPU time (s) of each of the pipeline's threads still running when the loop stopped
+    /// (the controller thread has ended by then), by thread name.
+    threads: Vec<(String, f64)>,
 }
 
 fn run(sensor: &SensorBackend, board: &BoardBackend) -> Option<Run> {
@@ -48,6 +51,11 @@ fn run(sensor: &SensorBackend, board: &BoardBackend) -> Option<Run> {
     let sub = pipeline.telemetry.subscribe(1 << 16);
     let stages = pipeline.time_stages(1 << 12);
     let handle = pipeline.start().ok()?;
+    // Seldom enough that the waiting costs no CPU worth counting.
+    while !handle.is_finished() {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let threads = pipeline_thread_cpu();
     let _ = handle.wait();
     let mut latencies = Vec::new();
     let mut frames = 0;
@@ -62,7 +70,32 @@ fn run(sensor: &SensorBackend, board: &BoardBackend) -> Option<Run> {
         latencies,
         stages: stages.try_iter().collect(),
         frames,
+        threads,
     })
+}
+
+/// The CPU time (s) of each running thread of this process named `reorient-…`, from the
+/// first field of `/proc/self/task/*/schedstat` (ns on a CPU).
+fn pipeline_thread_cpu() -> Vec<(String, f64)> {
+    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else {
+        return Vec::new();
+    };
+    let mut threads = Vec::new();
+    for task in tasks.flatten() {
+        let read = |file: &str| std::fs::read_to_string(task.path().join(file)).ok();
+        let (Some(comm), Some(stat)) = (read("comm"), read("schedstat")) else {
+            continue;
+        };
+        let name = comm.trim().to_owned();
+        let ns = stat
+            .split_whitespace()
+            .next()
+            .and_then(|v| v.parse::<f64>().ok());
+        if let (true, Some(ns)) = (name.starts_with("reorient-"), ns) {
+            threads.push((name, ns * 1e-9));
+        }
+    }
+    threads
 }
 
 /// One run's cycle latencies (s).
@@ -114,7 +147,37 @@ fn report(name: &str, sensor: &SensorBackend, board: &BoardBackend) {
         cpu / wall * 100.0,
         wall,
     );
+    let mut by_thread: Vec<(String, f64)> = Vec::new();
+    for (name, cpu) in runs.iter().flat_map(|r| r.threads.iter()) {
+        match by_thread.iter_mut().find(|(n, _)| n == name) {
+            Some((_, total)) => *total += cpu,
+            None => by_thread.push((name.clone(), *cpu)),
+        }
+    }
+    for (name, cpu) in by_thread {
+        eprintln!(
+            "  CPU of {name:<18} {:>7.1} us per frame",
+            cpu / frames.max(1) as f64 * 1e6
+        );
+    }
     let stages: Vec<StageTimes> = runs.iter().flat_map(|r| r.stages.clone()).collect();
+    // The cycles that made a plan (the first of a run, and replans) carry the planner's
+    // time in their decision: shown apart, as well as inside the figures above.
+    let (planned, tracked): (Vec<&StageTimes>, Vec<&StageTimes>) =
+        stages.iter().partition(|t| t.planned);
+    for (what, set) in [("without a plan", &tracked), ("that planned", &planned)] {
+        let totals: Vec<f64> = set.iter().map(|t| t.total()).collect();
+        let max = totals.iter().copied().fold(f64::NAN, f64::max);
+        if let Some((m, p)) = median_p99(totals) {
+            eprintln!(
+                "  {} cycles {what}: median {:.3} ms, p99 {:.3} ms, max {:.3} ms",
+                set.len(),
+                ms(m),
+                ms(p),
+                ms(max)
+            );
+        }
+    }
     for stage in Stage::ALL {
         let times: Vec<f64> = stages.iter().filter_map(|t| t.of(stage)).collect();
         if let Some((m, p)) = median_p99(times) {

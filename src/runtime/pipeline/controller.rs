@@ -1,20 +1,26 @@
-//! The controller thread: state estimation from each frame's [`ContactPose`] and the arm's
+//! The controller: state estimation from each frame's [`ContactPose`] and the arm's
 //! joints (the shared [`crate::estimate`] logic of the lockstep simulation), the
 //! sequencer, the supervisor, and the board through the cartesian controller. It owns the
-//! telemetry bus, so the stream is published from one thread in the loop's order.
+//! telemetry bus, so the stream is published in the loop's order.
 //!
-//! One cycle per frame that reaches it. Between frames it wakes every control period: if
-//! no frame came for [`HOLD_AFTER_PERIODS`] periods the arm is held (a late frame must not
-//! leave the arm pushing blind), the board is read (which feeds its watchdog and shows a
-//! board that stopped answering), and the supervisor judges the silence.
+//! It is shared by two threads under one lock. A frame's cycle runs on the scanner thread
+//! that received it ([`FrameCycle`], after the pose), so nothing has to wake between a
+//! frame's arrival and its board command. The controller thread ([`run_controller`])
+//! does the rest: the operator's commands, the sensor's faults, the silence between frames
+//! and the stop. If no frame came for a period (plus half a period of grace for a late
+//! one) it wakes: after [`HOLD_AFTER_PERIODS`] periods without a frame the arm is held (a
+//! late frame must not leave the arm pushing blind), the board is read (which feeds its
+//! watchdog and shows a board that stopped answering), and the supervisor judges the
+//! silence.
 
-use std::sync::{Arc, Mutex};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
 
-use crossbeam_channel::{Receiver, Sender, never, select};
+use crossbeam_channel::{Receiver, Sender, bounded, never, select};
 
 use super::latency::{LatencyWindow, Stage, StageTimes, Stamps};
-use super::stages::{Arrived, Posed, ScannerHealth};
+use super::stages::{Arrived, FrameSink, Posed, ScannerHealth, pose_of};
 use super::world::SharedTruth;
 use crate::arm::board::drive::DriveError;
 use crate::arm::board::{Board, BoardLifecycle};
@@ -26,8 +32,9 @@ use crate::plan::sequencer::{Decision, Reorienter};
 use crate::runtime::arm_rig::ArmRig;
 use crate::runtime::step::{CommandEffect, PlanPublisher, PushCounts, RunSummary, obey_operator};
 use crate::runtime::supervisor::{Observations, Supervisor};
+use crate::tactile::PoseEstimator;
 use crate::telemetry::StopReason;
-use crate::telemetry::bus::{TelemetryBus, TelemetrySubscriber};
+use crate::telemetry::bus::TelemetryBus;
 use crate::telemetry::records::{
     CycleRecord, FrameRecord, LoopCommand, PoseRecord, StatusRecord, StoppedRecord, Telemetry,
     TruthRecord,
@@ -38,6 +45,11 @@ use crate::world::peg::PegEnd;
 /// Control periods without a frame after which the arm is held.
 pub const HOLD_AFTER_PERIODS: f64 = 2.5;
 
+/// How late (in control periods) a frame may be before the controller thread treats the
+/// period as silent: the frame period is the control period, so without grace the idle
+/// timer would race every frame.
+const IDLE_GRACE_PERIODS: f64 = 0.5;
+
 /// Seconds between status records; latencies are summarised over this window.
 const STATUS_PERIOD_S: f64 = 0.1;
 const LATENCY_WINDOW_S: f64 = 1.0;
@@ -45,7 +57,7 @@ const LATENCY_WINDOW_S: f64 = 1.0;
 /// The board as the pipeline holds it.
 pub type PipelineArm = ArmRig<Box<dyn Board + Send>>;
 
-/// What the controller thread is given.
+/// What the controller is given.
 pub struct ControllerParts {
     pub peg: InGraspPeg,
     pub start: Pose,
@@ -59,8 +71,6 @@ pub struct ControllerParts {
     pub scanner_label: String,
     pub board_label: String,
     pub health: Arc<Mutex<ScannerHealth>>,
-    /// The scanner → pose channel, read here only for its drop count.
-    pub scan_drops: TelemetrySubscriber<Arrived>,
     pub thresholds: Sender<u8>,
     pub refusals: Sender<String>,
     /// Where each commanding cycle's stage times go, if anyone asked
@@ -68,9 +78,8 @@ pub struct ControllerParts {
     pub stage_times: Option<Sender<StageTimes>>,
 }
 
-/// The controller's channels in.
+/// The controller thread's channels in.
 pub struct ControllerInputs {
-    pub posed: TelemetrySubscriber<Posed>,
     pub sensor_faults: Receiver<String>,
     pub commands: Receiver<LoopCommand>,
 }
@@ -88,12 +97,82 @@ struct Controller {
     last_seen: Option<Pose>,
     latency: LatencyWindow,
     last_status_at: Option<f64>,
-    pose_drops: TelemetrySubscriber<Posed>,
 }
 
-/// Run the loop until the supervisor stops it; the run's summary.
-pub fn run_controller(parts: ControllerParts, inputs: ControllerInputs) -> RunSummary {
-    let mut c = Controller {
+type Shared = Arc<Mutex<Controller>>;
+
+/// The controller, even if a cycle panicked holding it: the controller thread must still
+/// hold the arm and end the run.
+fn lock(controller: &Shared) -> MutexGuard<'_, Controller> {
+    controller.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// When the last frame arrived, readable by the controller thread without the lock (its
+/// idle timer looks at it every period).
+#[derive(Debug, Clone)]
+struct LastArrival {
+    origin: Instant,
+    /// Nanoseconds after `origin`, plus one; 0 before the first frame.
+    nanos: Arc<AtomicU64>,
+}
+
+impl LastArrival {
+    fn note(&self, at: Instant) {
+        let nanos = at.saturating_duration_since(self.origin).as_nanos();
+        let nanos = u64::try_from(nanos).unwrap_or(u64::MAX - 1);
+        self.nanos.store(nanos + 1, Ordering::Relaxed);
+    }
+
+    fn get(&self) -> Option<Instant> {
+        match self.nanos.load(Ordering::Relaxed) {
+            0 => None,
+            n => Some(self.origin + Duration::from_nanos(n - 1)),
+        }
+    }
+}
+
+/// The scanner thread's part: each frame's pose and cycle, on the thread that received it.
+pub struct FrameCycle {
+    controller: Shared,
+    estimator: PoseEstimator,
+    arrivals: LastArrival,
+    /// Wakes the controller thread when a cycle stopped the run.
+    stopped: Sender<()>,
+}
+
+impl FrameSink for FrameCycle {
+    fn frame(&mut self, arrived: Arrived) {
+        self.arrivals.note(arrived.at);
+        let posed = pose_of(&mut self.estimator, arrived);
+        let mut c = lock(&self.controller);
+        // After the stop no frame is cycled: the controller thread ends the run.
+        if c.p.supervisor.stopped().is_some() {
+            return;
+        }
+        c.cycle(posed);
+        if c.p.supervisor.stopped().is_some() {
+            let _ = self.stopped.try_send(());
+        }
+    }
+}
+
+/// The controller thread's part.
+pub struct ControllerLoop {
+    controller: Shared,
+    arrivals: LastArrival,
+    stopped: Receiver<()>,
+    control_dt: f64,
+}
+
+/// The controller of `parts`, split between the scanner thread (`FrameCycle`, which
+/// estimates each frame's pose with `estimator`) and the controller thread.
+pub fn split(parts: ControllerParts, estimator: PoseEstimator) -> (FrameCycle, ControllerLoop) {
+    let arrivals = LastArrival {
+        origin: parts.origin,
+        nanos: Arc::new(AtomicU64::new(0)),
+    };
+    let control_dt = parts.control_dt;
+    let controller = Arc::new(Mutex::new(Controller {
         p: parts,
         heading: HeadingTracker::default(),
         plans: PlanPublisher::default(),
@@ -104,40 +183,97 @@ pub fn run_controller(parts: ControllerParts, inputs: ControllerInputs) -> RunSu
         last_seen: None,
         latency: LatencyWindow::new(LATENCY_WINDOW_S),
         last_status_at: None,
-        pose_drops: inputs.posed.clone(),
-    };
-    let tick = Duration::from_secs_f64(c.p.control_dt);
-    let posed = inputs.posed.receiver;
+    }));
+    let (stopped_tx, stopped_rx) = bounded(1);
+    (
+        FrameCycle {
+            controller: controller.clone(),
+            estimator,
+            arrivals: arrivals.clone(),
+            stopped: stopped_tx,
+        },
+        ControllerLoop {
+            controller,
+            arrivals,
+            stopped: stopped_rx,
+            control_dt,
+        },
+    )
+}
+
+/// What woke the controller thread.
+enum Wake {
+    Command(LoopCommand),
+    SensorFault(String),
+    /// A cycle may have stopped the run.
+    Check,
+    /// The idle timer ran out.
+    Timer,
+}
+
+/// Run the controller thread until the supervisor stops the loop; the run's summary.
+pub fn run_controller(parts: ControllerLoop, inputs: ControllerInputs) -> RunSummary {
+    let ControllerLoop {
+        controller,
+        arrivals,
+        mut stopped,
+        control_dt,
+    } = parts;
+    let tick = Duration::from_secs_f64(control_dt);
+    let grace = Duration::from_secs_f64(IDLE_GRACE_PERIODS * control_dt);
     let mut faults = inputs.sensor_faults;
     let mut commands = inputs.commands;
+    // The idle timer runs a period from the controller thread's last own wake (a command,
+    // an idle period), or a period and the grace from the last frame, whichever is later.
+    let mut woke = Instant::now();
+    let deadline = |woke: Instant| {
+        let after_frame = arrivals.get().map(|at| at + tick + grace);
+        after_frame.map_or(woke + tick, |f| f.max(woke + tick))
+    };
     loop {
-        if let Some(reason) = c.p.supervisor.stopped().cloned() {
-            return c.finish(reason);
-        }
-        select! {
+        let wake = select! {
             recv(commands) -> command => match command {
-                Ok(command) => c.obey(command),
+                Ok(command) => Wake::Command(command),
                 // The handle is gone: nobody can stop the run any more, so end it.
                 Err(_) => {
                     commands = never();
-                    c.obey(LoopCommand::Quit);
+                    Wake::Command(LoopCommand::Quit)
                 }
             },
-            recv(posed) -> frame => match frame {
-                Ok(frame) => c.cycle(&frame),
-                // The scanner sends its fault before it lets go of the frames, so a fault
-                // that ended the pose stage is already waiting: report it, not its echo.
-                Err(_) => c.sensor_fault(
-                    faults
-                        .try_recv()
-                        .unwrap_or_else(|_| "the pose stage ended".into()),
-                ),
-            },
             recv(faults) -> fault => match fault {
-                Ok(fault) => c.sensor_fault(fault),
-                Err(_) => faults = never(),
+                Ok(fault) => Wake::SensorFault(fault),
+                // The scanner thread sends its fault before it ends: one that ended
+                // without (a panic) is a fault of its own.
+                Err(_) => {
+                    faults = never();
+                    Wake::SensorFault("the scanner thread ended".into())
+                }
             },
-            default(tick) => c.idle(),
+            recv(stopped) -> message => {
+                if message.is_err() {
+                    stopped = never();
+                }
+                Wake::Check
+            },
+            default(deadline(woke).saturating_duration_since(Instant::now())) => Wake::Timer,
+        };
+        if matches!(wake, Wake::Timer) && deadline(woke) > Instant::now() {
+            // A frame came meanwhile: the timer runs from it.
+            continue;
+        }
+        let mut c = lock(&controller);
+        let own = !matches!(wake, Wake::Check);
+        match wake {
+            Wake::Command(command) => c.obey(command),
+            Wake::SensorFault(fault) => c.sensor_fault(fault),
+            Wake::Check => {}
+            Wake::Timer => c.idle(),
+        }
+        if let Some(reason) = c.p.supervisor.stopped().cloned() {
+            return c.finish(reason);
+        }
+        if own {
+            woke = Instant::now();
         }
     }
 }
@@ -269,9 +405,9 @@ impl Controller {
     }
 
     /// One frame through estimation, the sequencer and the board.
-    fn cycle(&mut self, posed: &Posed) {
+    fn cycle(&mut self, posed: Posed) {
         let mut stamps = posed.stamps;
-        stamps.end(Stage::ToController);
+        stamps.end(Stage::WaitController);
         let now = self.now();
         let arrival = self.secs(posed.arrived.at);
         self.last_frame_at = Some(arrival);
@@ -302,7 +438,6 @@ impl Controller {
                     .observe(pose, contact, heading, now, now - arrival);
                 self.last_seen = Some(pose);
                 seen.confidence = Some(tactile.confidence);
-                seen.target_error = Some(self.target_error(&pose));
                 if self.paused {
                     self.hold();
                 } else if seen.workspace_violation.is_none() {
@@ -315,9 +450,11 @@ impl Controller {
                         &mut stamps,
                     );
                 }
+                // After the command: the supervisor reads it after the cycle.
+                seen.target_error = Some(self.target_error(&pose));
             }
         }
-        self.publish_cycle(posed, arrival, record);
+        self.publish_cycle(&posed, arrival, record);
         self.supervise(&seen);
     }
 
@@ -331,10 +468,12 @@ impl Controller {
         seen: &mut Observations,
         stamps: &mut Stamps,
     ) -> Option<CycleRecord> {
+        let planning = |r: &Reorienter| (r.current_plan().is_some(), r.replans());
+        let before = planning(&self.p.reorienter);
         let decision = self.p.reorienter.update(observation, dt);
         stamps.end(Stage::Decide);
-        self.plans
-            .publish_if_new(&self.p.reorienter, self.now(), &mut self.p.telemetry);
+        let after = planning(&self.p.reorienter);
+        stamps.planned = (!before.0 && after.0) || after.1 != before.1;
         let mut latency = None;
         match &decision {
             Decision::Finished { .. } => {}
@@ -381,6 +520,10 @@ impl Controller {
                 }
             }
         }
+        // A new plan's record after the command (which it does not change), before the
+        // cycle's records as ever.
+        self.plans
+            .publish_if_new(&self.p.reorienter, self.now(), &mut self.p.telemetry);
         CycleRecord::of_push(
             self.now(),
             observation,
@@ -446,7 +589,9 @@ impl Controller {
             scan_rate_hz: health.stats.achieved_rate_hz,
             latency_median_s: latency.map(|l| l.0),
             latency_p99_s: latency.map(|l| l.1),
-            dropped_frames: self.p.scan_drops.dropped() + self.pose_drops.dropped(),
+            // No stage drops frames any more: each frame's cycle runs on the thread that
+            // read it, so a slow cycle delays the next read (docs/runtime.md).
+            dropped_frames: 0,
             lost_frames: health.stats.link.lost,
             paused: self.paused,
             telemetry_dropped: self.p.telemetry.dropped_total(),

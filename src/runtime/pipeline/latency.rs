@@ -11,12 +11,11 @@ use std::time::Instant;
 /// that the path went through.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stage {
-    /// The frame handed to the pose thread and that thread woken.
-    ToPoseThread,
-    /// The pose estimate.
+    /// The pose estimate (on the scanner thread, which received the frame).
     Pose,
-    /// The result handed to the controller and the controller ready for it.
-    ToController,
+    /// Waiting for the controller's lock (held by the controller thread while it obeys a
+    /// command or handles a silent period).
+    WaitController,
     /// RDRP on both axes.
     ReadJoints,
     /// The peg's pose from the contact and the joints, the world's state, the sequencer.
@@ -26,10 +25,9 @@ pub enum Stage {
 }
 
 impl Stage {
-    pub const ALL: [Stage; 6] = [
-        Stage::ToPoseThread,
+    pub const ALL: [Stage; 5] = [
         Stage::Pose,
-        Stage::ToController,
+        Stage::WaitController,
         Stage::ReadJoints,
         Stage::Decide,
         Stage::Command,
@@ -37,9 +35,8 @@ impl Stage {
 
     pub fn name(self) -> &'static str {
         match self {
-            Stage::ToPoseThread => "to the pose thread",
             Stage::Pose => "pose",
-            Stage::ToController => "to the controller",
+            Stage::WaitController => "wait for the controller",
             Stage::ReadJoints => "read joints (RDRP x2)",
             Stage::Decide => "estimate and decide",
             Stage::Command => "command (LTRJ x2, STT)",
@@ -56,6 +53,9 @@ impl Stage {
 pub struct Stamps {
     pub arrived: Instant,
     ends: [Option<Instant>; Stage::ALL.len()],
+    /// The sequencer made a plan in this cycle (its first, or a replan): the decision
+    /// then includes the planner's time.
+    pub planned: bool,
 }
 
 impl Stamps {
@@ -63,6 +63,7 @@ impl Stamps {
         Self {
             arrived,
             ends: [None; Stage::ALL.len()],
+            planned: false,
         }
     }
 
@@ -81,7 +82,10 @@ impl Stamps {
                 from = end;
             }
         }
-        StageTimes { seconds }
+        StageTimes {
+            seconds,
+            planned: self.planned,
+        }
     }
 }
 
@@ -91,6 +95,8 @@ impl Stamps {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StageTimes {
     pub seconds: [Option<f64>; Stage::ALL.len()],
+    /// The cycle made a plan ([`Stamps::planned`]).
+    pub planned: bool,
 }
 
 impl StageTimes {
@@ -187,7 +193,7 @@ mod tests {
         assert!(near(times.of(Stage::Pose), 0.002));
         assert!(near(times.of(Stage::ReadJoints), 0.003));
         assert!(near(times.of(Stage::Command), 0.004));
-        assert_eq!(times.of(Stage::ToPoseThread), None);
+        assert_eq!(times.of(Stage::WaitController), None);
         assert_eq!(times.of(Stage::Decide), None);
         assert!((times.total() - 0.009).abs() < 1e-12);
     }

@@ -1,12 +1,16 @@
 //! The real-time closed loop over real backends: threads joined by crossbeam channels.
 //!
 //! ```text
-//! scanner thread ──Arrived (frame + arrival Instant)──▶ pose thread ──Posed──▶ controller
-//!   any Box<dyn Scanner>      1-place, drop-oldest       PoseEstimator  1-place,   thread
-//!                                                                        drop-oldest   │
-//!   controller: observation (shared with PegSim) → Reorienter → Supervisor → ArmRig ───┘
-//!               over any Box<dyn Board + Send>, publishing the Telemetry stream
+//! scanner thread: frame (any Box<dyn Scanner>) ─▶ arrival Instant ─▶ PoseEstimator ─▶
+//!   controller (its lock): observation (shared with PegSim) → Reorienter → Supervisor
+//!   → ArmRig over any Box<dyn Board + Send> ─▶ the Telemetry stream
+//! controller thread (the same controller): operator's commands, sensor faults, silent
+//!   periods, the stop
 //! ```
+//!
+//! A frame's whole path to its board command runs on the thread that received it: a
+//! hand-over to another thread would cost a scheduler wake-up (docs/runtime.md, the
+//! measured stages).
 //!
 //! With simulated or emulated backends a physics thread ([`world`]) advances the peg from
 //! the arm's true motion every ~1 ms of wall time and shares the truth; the sensor renders
@@ -36,9 +40,9 @@ use std::time::Instant;
 
 use crossbeam_channel::{Receiver, Sender, bounded, unbounded};
 
-use self::controller::{ControllerInputs, ControllerParts, run_controller};
+use self::controller::{ControllerInputs, ControllerParts, run_controller, split};
 use self::latency::StageTimes;
-use self::stages::{ScannerHealth, ScannerLinks, run_pose, run_scanner};
+use self::stages::{ScannerHealth, ScannerLinks, run_scanner};
 use self::world::PhysicsOptions;
 use crate::arm::cartesian::CartesianConfig;
 use crate::geometry::Pose;
@@ -47,7 +51,7 @@ use crate::runtime::scenario::Scenario;
 use crate::runtime::step::RunSummary;
 use crate::runtime::supervisor::{Supervisor, SupervisorConfig};
 use crate::scan::sim::SimConfig;
-use crate::tactile::PoseConfig;
+use crate::tactile::{PoseConfig, PoseEstimator};
 use crate::telemetry::bus::TelemetryBus;
 use crate::telemetry::records::{LoopCommand, Telemetry};
 use crate::world::peg::InGraspPeg;
@@ -301,21 +305,6 @@ impl Pipeline {
         let (fault_tx, fault_rx) = unbounded();
         let (threshold_tx, threshold_rx) = unbounded();
         let health = Arc::new(Mutex::new(ScannerHealth::default()));
-        let mut frames = TelemetryBus::new();
-        let scan_out = frames.subscribe(1);
-        let mut posed = TelemetryBus::new();
-        let pose_out = posed.subscribe(1);
-        let links = ScannerLinks {
-            frames,
-            faults: fault_tx,
-            thresholds: threshold_rx,
-            refusals: refused.clone(),
-            health: health.clone(),
-            stop: threads.stop.clone(),
-        };
-        threads.spawn("scanner", move || run_scanner(scanner, links))?;
-        let (stop, pose_config, scan_in) = (threads.stop.clone(), config.pose, scan_out.clone());
-        threads.spawn("pose", move || run_pose(scan_in, posed, pose_config, stop))?;
         let parts = ControllerParts {
             peg: config.peg,
             start: config.start,
@@ -328,20 +317,28 @@ impl Pipeline {
             origin,
             scanner_label: devices.scanner_label,
             board_label: devices.board_label,
-            health,
-            scan_drops: scan_out,
+            health: health.clone(),
             thresholds: threshold_tx,
-            refusals: refused,
+            refusals: refused.clone(),
             stage_times,
         };
+        let (frame_cycle, controller_loop) = split(parts, PoseEstimator::new(config.pose));
+        let links = ScannerLinks {
+            frames: frame_cycle,
+            faults: fault_tx,
+            thresholds: threshold_rx,
+            refusals: refused,
+            health,
+            stop: threads.stop.clone(),
+        };
+        threads.spawn("scanner", move || run_scanner(scanner, links))?;
         let inputs = ControllerInputs {
-            posed: pose_out,
             sensor_faults: fault_rx,
             commands: command_inbox,
         };
         let controller = std::thread::Builder::new()
             .name("reorient-controller".into())
-            .spawn(move || run_controller(parts, inputs))
+            .spawn(move || run_controller(controller_loop, inputs))
             .map_err(|e| PipelineError::Thread("controller", e.to_string()))?;
         Ok(PipelineHandle {
             commands,
@@ -381,8 +378,8 @@ impl PipelineHandle {
         self.controller.is_finished()
     }
 
-    /// Wait for the loop's stop, then stop and join every other thread (scanner, pose,
-    /// physics, emulators); the run's summary.
+    /// Wait for the loop's stop, then stop and join every other thread (scanner, physics,
+    /// emulators); the run's summary.
     pub fn wait(self) -> Result<RunSummary, PipelineError> {
         let summary = self
             .controller

@@ -1,22 +1,22 @@
-//! The first two stages of the real-time loop: the scanner thread (any [`Scanner`]) and
-//! the pose thread ([`PoseEstimator`]).
+//! The scanner thread: it reads any [`Scanner`], stamps each frame with its arrival, and
+//! hands it to a [`FrameSink`] on the same thread — the pipeline's sink estimates the pose
+//! ([`pose_of`]) and runs the controller's cycle, so no other thread has to be woken
+//! between a frame's arrival and its board command (a hand-over to a sleeping thread costs
+//! a scheduler wake-up, tens to hundreds of µs on a loaded machine: docs/runtime.md).
 //!
-//! Between stages a frame travels on a one-place drop-oldest channel (a [`TelemetryBus`]
-//! with one subscriber of capacity 1): when the next stage is still busy with the previous
-//! frame, a new frame replaces the one waiting, and the replaced frame is counted as
-//! dropped. A stage therefore always works on the newest frame, and a slow stage costs
-//! frames, never latency.
+//! A cycle slower than the frame period delays the next read rather than dropping a frame
+//! on a channel: the sim scanner's schedule moves (a late frame is not caught up), a serial
+//! link buffers, and the link's own losses are counted by the scanner.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
-use crossbeam_channel::{Receiver, RecvTimeoutError, Sender};
+use crossbeam_channel::{Receiver, Sender};
 
 use super::latency::{Stage, Stamps};
 use crate::scan::{Frame, LifecycleState, ScanEvent, ScanStats, Scanner};
-use crate::tactile::{ContactPose, NoPose, PoseConfig, PoseEstimator};
-use crate::telemetry::bus::{TelemetryBus, TelemetrySubscriber};
+use crate::tactile::{ContactPose, NoPose, PoseEstimator};
 
 /// A frame and the moment the scanner thread received it.
 #[derive(Debug, Clone)]
@@ -42,9 +42,31 @@ pub struct ScannerHealth {
     pub stats: ScanStats,
 }
 
+/// What the scanner thread does with each frame it receives, on its own thread.
+pub trait FrameSink: Send {
+    fn frame(&mut self, arrived: Arrived);
+}
+
+/// The pose stage: the estimate of `arrived`'s image (or why it could not be read), the
+/// stamps started at its arrival.
+pub fn pose_of(estimator: &mut PoseEstimator, arrived: Arrived) -> Posed {
+    let mut stamps = Stamps::new(arrived.at);
+    let result = arrived
+        .frame
+        .contact_image()
+        .map(|image| estimator.estimate(&image))
+        .map_err(|e| e.to_string());
+    stamps.end(Stage::Pose);
+    Posed {
+        arrived,
+        result,
+        stamps,
+    }
+}
+
 /// The scanner thread's ends.
-pub struct ScannerLinks {
-    pub frames: TelemetryBus<Arrived>,
+pub struct ScannerLinks<S: FrameSink> {
+    pub frames: S,
     /// A fault that ends the sensor's part in the run (hang-up, stall, link error).
     pub faults: Sender<String>,
     /// Thresholds the operator asked for.
@@ -59,7 +81,7 @@ pub struct ScannerLinks {
 /// device idle. The run does not reconnect: a sensor gone for longer than the supervisor's
 /// timeout has already stopped the loop, and a reorientation is not resumed on a link that
 /// failed under it.
-pub fn run_scanner(mut scanner: Box<dyn Scanner>, mut links: ScannerLinks) {
+pub fn run_scanner<S: FrameSink>(mut scanner: Box<dyn Scanner>, mut links: ScannerLinks<S>) {
     while !links.stop.load(Ordering::Relaxed) {
         for level in links.thresholds.try_iter() {
             if let Err(e) = scanner.set_threshold(level) {
@@ -68,9 +90,10 @@ pub fn run_scanner(mut scanner: Box<dyn Scanner>, mut links: ScannerLinks) {
                     .send(format!("threshold {level} refused: {e}"));
             }
         }
+        let mut arrived = None;
         let fault = match scanner.next_event() {
             Ok(Some(ScanEvent::Frame(frame))) => {
-                links.frames.publish(&Arrived {
+                arrived = Some(Arrived {
                     frame,
                     at: Instant::now(),
                 });
@@ -92,9 +115,13 @@ pub fn run_scanner(mut scanner: Box<dyn Scanner>, mut links: ScannerLinks) {
             Ok(None) => Some("the sensor's source ended".into()),
             Err(e) => Some(e.to_string()),
         };
+        // The health first, so that the frame's cycle reports the statistics with it.
         if let Ok(mut health) = links.health.lock() {
             health.state = Some(scanner.state());
             health.stats = scanner.stats();
+        }
+        if let Some(arrived) = arrived {
+            links.frames.frame(arrived);
         }
         if let Some(fault) = fault {
             let _ = links.faults.send(fault);
@@ -104,40 +131,5 @@ pub fn run_scanner(mut scanner: Box<dyn Scanner>, mut links: ScannerLinks) {
     if scanner.state() == LifecycleState::Active {
         // A device left scanning would keep sending.
         let _ = scanner.deactivate();
-    }
-}
-
-/// How long the pose thread waits for a frame before looking at the stop flag.
-const POSE_POLL: Duration = Duration::from_millis(20);
-
-/// Estimate the pose of every frame that reaches the stage, until the scanner thread ends
-/// or `stop` is raised.
-pub fn run_pose(
-    input: TelemetrySubscriber<Arrived>,
-    mut output: TelemetryBus<Posed>,
-    config: PoseConfig,
-    stop: Arc<AtomicBool>,
-) {
-    let mut estimator = PoseEstimator::new(config);
-    while !stop.load(Ordering::Relaxed) {
-        match input.receiver.recv_timeout(POSE_POLL) {
-            Ok(arrived) => {
-                let mut stamps = Stamps::new(arrived.at);
-                stamps.end(Stage::ToPoseThread);
-                let result = arrived
-                    .frame
-                    .contact_image()
-                    .map(|image| estimator.estimate(&image))
-                    .map_err(|e| e.to_string());
-                stamps.end(Stage::Pose);
-                output.publish(&Posed {
-                    arrived,
-                    result,
-                    stamps,
-                });
-            }
-            Err(RecvTimeoutError::Timeout) => {}
-            Err(RecvTimeoutError::Disconnected) => break,
-        }
     }
 }
