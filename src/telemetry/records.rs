@@ -446,7 +446,10 @@ pub struct StatusRecord {
     /// Loop latency over the last second (s): median and 99th percentile.
     pub latency_median_s: Option<f64>,
     pub latency_p99_s: Option<f64>,
-    /// Frames the loop dropped to keep up (a newer one was waiting).
+    /// Frames the loop dropped to keep up (a newer one was waiting). Both runners cycle
+    /// every frame they read — in the real-time pipeline a slow cycle delays the next read
+    /// instead (docs/runtime.md) — so it is 0 today; the link's own losses are
+    /// `lost_frames`. Kept so that recordings keep one schema.
     pub dropped_frames: u64,
     /// Frames lost on the link (damaged or missing).
     pub lost_frames: u64,
