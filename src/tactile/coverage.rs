@@ -71,6 +71,13 @@ impl SquareProjection {
         }
     }
 
+    /// How far (mm) the square's projection reaches either side of its centre:
+    /// beyond it [`Self::share_below`] is exactly 0 or 1 with no derivative.
+    #[inline]
+    pub fn reach(&self) -> f64 {
+        0.5 * (self.a + self.b)
+    }
+
     /// The share of the square whose projection lies below `x` (mm from its centre).
     #[inline]
     pub fn share_below(&self, x: f64) -> Share {
@@ -172,6 +179,12 @@ impl CoverageEvaluator {
         let m = &self.model;
         let (t, u) = self.frame.coordinates(centre);
         let half = 0.5 * m.width;
+        if let Some(value) = self.saturated(t, u, half) {
+            return Coverage {
+                value,
+                gradient: [0.0; PARAMETERS],
+            };
+        }
         // Distances from the centre to the sides and ends along n and a; with
         // ∂u/∂θ = −t and ∂t/∂θ = u (the frame turns with θ about the pad centre).
         let side_hi = self.projection.share_below(m.offset + half - u);
@@ -219,6 +232,44 @@ impl CoverageEvaluator {
 }
 
 impl CoverageEvaluator {
+    /// The share when the square at axis coordinates (t, u) is wholly outside the
+    /// footprint (0) or wholly inside it (1), where every line is at least the
+    /// projection's reach from the centre: then the closed form of
+    /// [`Self::coverage`] gives exactly that value and a zero gradient (each share is
+    /// exactly 0 or 1 with zero derivatives there), so it is not evaluated. Most of the
+    /// taxels within two of the boundary are such (a fit evaluates them every
+    /// iteration); `None` for the others.
+    #[inline]
+    fn saturated(&self, t: f64, u: f64, half: f64) -> Option<f64> {
+        let m = &self.model;
+        let reach = self.projection.reach();
+        // Below a line at signed distance x: 1 for x ≥ reach, 0 for x ≤ −reach.
+        let below = |x: f64| {
+            if x >= reach {
+                Some(1.0)
+            } else if x <= -reach {
+                Some(0.0)
+            } else {
+                None
+            }
+        };
+        // The ends' shares: beyond lo is 1 − F(lo − t), below hi is F(hi − t).
+        let end_lo = m.lo.map(|lo| below(lo - t).map(|f| 1.0 - f));
+        let end_hi = m.hi.map(|hi| below(hi - t));
+        // An end the square lies wholly beyond: nothing is covered.
+        if end_lo == Some(Some(0.0)) || end_hi == Some(Some(0.0)) {
+            return Some(0.0);
+        }
+        let strip = below(m.offset + half - u).zip(below(m.offset - half - u));
+        match strip.map(|(hi, lo)| hi - lo) {
+            Some(0.0) => Some(0.0),
+            Some(1.0) if end_lo.is_none_or(|e| e.is_some()) => {
+                end_hi.is_none_or(|e| e.is_some()).then_some(1.0)
+            }
+            _ => None,
+        }
+    }
+
     /// The exact covered share of the square centred at axis coordinates (t, u), by
     /// clipping it with the footprint's half-planes (Sutherland–Hodgman, each edge of
     /// the result labelled with the line it lies on), and its exact gradient: moving a
@@ -232,30 +283,34 @@ impl CoverageEvaluator {
         // The square's corners in axis coordinates, counter-clockwise (the pad frame's
         // x and y axes map to (cos θ, −sin θ) and (sin θ, cos θ) in (t, u)).
         let corner = |dx: f64, dy: f64| (t + dx * ca + dy * sa, u - dx * sa + dy * ca);
-        let mut poly: Vec<((f64, f64), Option<usize>)> = vec![
-            (corner(-half, -half), None),
-            (corner(half, -half), None),
-            (corner(half, half), None),
-            (corner(-half, half), None),
-        ];
+        // On the stack: a convex polygon clipped by a half-plane gains at most one
+        // vertex, so the square clipped by four has at most eight (this runs for the
+        // corner taxels of every fit iteration, where a heap polygon per plane was a
+        // third of the grey fit's time).
+        let mut poly = ClipPolygon::default();
+        for p in [
+            corner(-half, -half),
+            corner(half, -half),
+            corner(half, half),
+            corner(-half, half),
+        ] {
+            poly.push((p, None));
+        }
         // Half-planes as (label, inside(t, u) ≥ 0 as a·t + b·u + c).
         let hw = 0.5 * m.width;
-        let mut planes: Vec<(usize, [f64; 3])> = vec![
-            (SIDE_HI, [0.0, -1.0, m.offset + hw]),
-            (SIDE_LO, [0.0, 1.0, -(m.offset - hw)]),
+        let planes = [
+            Some((SIDE_HI, [0.0, -1.0, m.offset + hw])),
+            Some((SIDE_LO, [0.0, 1.0, -(m.offset - hw)])),
+            m.lo.map(|lo| (END_LO, [1.0, 0.0, -lo])),
+            m.hi.map(|hi| (END_HI, [-1.0, 0.0, hi])),
         ];
-        if let Some(lo) = m.lo {
-            planes.push((END_LO, [1.0, 0.0, -lo]));
-        }
-        if let Some(hi) = m.hi {
-            planes.push((END_HI, [-1.0, 0.0, hi]));
-        }
-        for (label, [a, b, c]) in planes {
+        for (label, [a, b, c]) in planes.into_iter().flatten() {
             let side = |q: (f64, f64)| a * q.0 + b * q.1 + c;
-            let mut out = Vec::with_capacity(poly.len() + 2);
-            for i in 0..poly.len() {
-                let (p, l) = poly[i];
-                let q = poly[(i + 1) % poly.len()].0;
+            let mut out = ClipPolygon::default();
+            let vertices = poly.vertices();
+            for i in 0..vertices.len() {
+                let (p, l) = vertices[i];
+                let q = vertices[(i + 1) % vertices.len()].0;
                 let (sp, sq) = (side(p), side(q));
                 let cross = || {
                     let k = sp / (sp - sq);
@@ -271,10 +326,11 @@ impl CoverageEvaluator {
                 }
             }
             poly = out;
-            if poly.is_empty() {
+            if poly.vertices().is_empty() {
                 break;
             }
         }
+        let poly = poly.vertices();
         let area = PAD_PITCH_MM * PAD_PITCH_MM;
         let mut twice = 0.0;
         let mut gradient = [0.0; PARAMETERS];
@@ -315,6 +371,32 @@ impl CoverageEvaluator {
     fn frame_axis_cos_sin(&self) -> (f64, f64) {
         let (s, c) = self.model.axis_angle.sin_cos();
         (c, s)
+    }
+}
+
+/// A vertex of the clipped square in axis coordinates (t, u), with the label of the
+/// line the edge from it lies on (`None`: the square's own edge).
+type ClipVertex = ((f64, f64), Option<usize>);
+
+/// The square clipped by up to four half-planes: at most eight vertices.
+#[derive(Clone, Copy, Default)]
+struct ClipPolygon {
+    vertices: [ClipVertex; 8],
+    len: usize,
+}
+
+impl ClipPolygon {
+    /// Append a vertex (a ninth cannot occur: see [`CoverageEvaluator::clipped_coverage`];
+    /// it would be dropped, not overrun the array).
+    fn push(&mut self, vertex: ClipVertex) {
+        if let Some(slot) = self.vertices.get_mut(self.len) {
+            *slot = vertex;
+            self.len += 1;
+        }
+    }
+
+    fn vertices(&self) -> &[ClipVertex] {
+        &self.vertices[..self.len]
     }
 }
 

@@ -209,30 +209,47 @@ struct Normal {
     jtr: SVector<f64, PARAMETERS>,
 }
 
+/// The cost, JᵀJ and Jᵀr at `model`. A taxel the footprint covers wholly or not at all
+/// has a zero gradient ([`CoverageEvaluator::coverage`] tells it from its distances to
+/// the lines alone): it adds its residual to the cost and nothing to JᵀJ or Jᵀr, so its
+/// products are skipped (adding them added exact zeros).
 fn normal_equations(model: &CoverageModel, taxels: &[(Vec2, f64)]) -> Normal {
     let eval = CoverageEvaluator::new(*model, model.footprint().axis_frame());
-    let mut jtj = SMatrix::<f64, PARAMETERS, PARAMETERS>::zeros();
-    let mut jtr = SVector::<f64, PARAMETERS>::zeros();
+    // The upper triangle row by row, then Jᵀr, as plain arrays.
+    let mut upper = [0.0; PARAMETERS * (PARAMETERS + 1) / 2];
+    let mut jtr = [0.0; PARAMETERS];
     let mut cost = 0.0;
     for &(centre, share) in taxels {
         let c = eval.coverage(centre);
         let residual = c.value - share;
         cost += residual * residual;
-        let g = SVector::<f64, PARAMETERS>::from(c.gradient);
-        jtr += g * residual;
-        // Only the upper triangle: the matrix is filled symmetric below.
+        let g = c.gradient;
+        if g.iter().all(|&v| v == 0.0) {
+            continue;
+        }
+        let mut k = 0;
         for i in 0..PARAMETERS {
+            jtr[i] += g[i] * residual;
             for j in i..PARAMETERS {
-                jtj[(i, j)] += g[i] * g[j];
+                upper[k] += g[i] * g[j];
+                k += 1;
             }
         }
     }
+    let mut jtj = SMatrix::<f64, PARAMETERS, PARAMETERS>::zeros();
+    let mut k = 0;
     for i in 0..PARAMETERS {
-        for j in 0..i {
-            jtj[(i, j)] = jtj[(j, i)];
+        for j in i..PARAMETERS {
+            jtj[(i, j)] = upper[k];
+            jtj[(j, i)] = upper[k];
+            k += 1;
         }
     }
-    Normal { cost, jtj, jtr }
+    Normal {
+        cost,
+        jtj,
+        jtr: SVector::<f64, PARAMETERS>::from(jtr),
+    }
 }
 
 fn stepped(model: &CoverageModel, step: &SVector<f64, PARAMETERS>) -> CoverageModel {

@@ -41,13 +41,27 @@ pub fn hull_of_raster_ordered_into(taxels: &[Taxel], hull: &mut Vec<Taxel>) {
         }
         hull.push(p);
     };
-    for &p in taxels {
-        push(hull, p, 0);
+    // A taxel with taxels of its own row on both sides lies on the segment between
+    // them, so it is no vertex and, the chains popping collinear points, leaves no
+    // trace in them: only each row's first and last taxel are pushed (a band along a
+    // near-horizontal side has dozens per row).
+    let interior = |i: usize| {
+        i > 0
+            && i + 1 < taxels.len()
+            && taxels[i - 1].0 == taxels[i].0
+            && taxels[i + 1].0 == taxels[i].0
+    };
+    for (i, &p) in taxels.iter().enumerate() {
+        if !interior(i) {
+            push(hull, p, 0);
+        }
     }
     // The other chain starts from the last point, which the first chain ends on.
     let floor = hull.len() - 1;
-    for &p in taxels.iter().rev().skip(1) {
-        push(hull, p, floor);
+    for (i, &p) in taxels.iter().enumerate().rev().skip(1) {
+        if !interior(i) {
+            push(hull, p, floor);
+        }
     }
     hull.pop(); // the first point again
 }
@@ -59,6 +73,31 @@ mod tests {
     fn hull_of_raster_ordered(taxels: &[Taxel]) -> Vec<Taxel> {
         let mut hull = Vec::new();
         hull_of_raster_ordered_into(taxels, &mut hull);
+        hull
+    }
+
+    /// Andrew's monotone chain over every taxel, as written before the row filter.
+    fn unfiltered_monotone_chain(taxels: &[Taxel]) -> Vec<Taxel> {
+        if taxels.len() < 3 {
+            return taxels.to_vec();
+        }
+        let mut hull: Vec<Taxel> = Vec::new();
+        let push = |hull: &mut Vec<Taxel>, p: Taxel, floor: usize| {
+            while hull.len() >= floor + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0
+            {
+                hull.pop();
+            }
+            hull.push(p);
+        };
+        for &p in taxels {
+            push(&mut hull, p, 0);
+        }
+        let floor = hull.len() - 1;
+        for &p in taxels.iter().rev().skip(1) {
+            push(&mut hull, p, floor);
+        }
+        hull.pop();
         hull
     }
 
@@ -98,6 +137,8 @@ mod tests {
                 .collect();
             let hull = hull_of_raster_ordered(&taxels);
             proptest::prop_assert!(hull.iter().all(|v| taxels.contains(v)));
+            // The same vertices, in the same order, as the chains over every taxel.
+            proptest::prop_assert_eq!(&hull, &unfiltered_monotone_chain(&taxels));
             for a in angles {
                 let d = (a.cos(), a.sin());
                 let (all, on_hull) = (support(&taxels, d), support(&hull, d));

@@ -125,6 +125,10 @@ pub fn with_visible_ends(image: &ContactImage, footprint: &Footprint) -> Footpri
         if (u - footprint.offset).abs() < 0.5 * footprint.width {
             stops_lo |= t < t_min && t >= t_min - reach;
             stops_hi |= t > t_max && t <= t_max + reach;
+            // Both ends seen: no further taxel can change either.
+            if stops_lo && stops_hi {
+                break;
+            }
         }
     }
     let half = 0.5 * PAD_PITCH_MM;
