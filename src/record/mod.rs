@@ -4,7 +4,8 @@
 //!   `RawImage`, `ImageAnnotations`, `FrameTransform` and `SceneUpdate`, vendored in
 //!   `schemas/`, for the tactile images, the pose overlay and the 3-D scene; `reorient.*`
 //!   for the rest), shared by the recording and the live server;
-//! - [`encode`]: telemetry records to channel messages and back; [`overlay`] draws the
+//! - [`encode`]: telemetry records to channel messages; [`decode`]: messages back to
+//!   records (frames put together from their parts), for the reader and a live client; [`overlay`] draws the
 //!   pose on the image; [`scene`] builds the rig's transforms and scene in SI units;
 //! - [`writer`]: the MCAP writer, chunked for crash safety; [`recorder`] runs it on its
 //!   own thread from a telemetry subscription;
@@ -16,6 +17,7 @@
 //!   compared with what was recorded.
 
 pub mod channels;
+pub mod decode;
 pub mod encode;
 pub mod metadata;
 pub mod overlay;

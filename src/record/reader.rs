@@ -17,10 +17,10 @@ use serde::Serialize;
 
 use super::RecordingError;
 use super::channels::Channel;
-use super::encode::{DeviceStamp, FrameStamp, decode_image, decode_record};
+use super::decode::Decoder;
+use super::encode::DeviceStamp;
 use super::metadata::{Metadata, REORIENT_RECORD};
 use crate::telemetry::Telemetry;
-use crate::telemetry::records::FrameRecord;
 
 /// The largest chunk (uncompressed) the reader opens; the writer's are about 256 KiB.
 const MAX_CHUNK_BYTES: u64 = 64 * 1024 * 1024;
@@ -335,7 +335,8 @@ fn assemble(
     })
 }
 
-/// The records of the messages, frames put together from their parts, in time order.
+/// The records of the messages, frames put together from their parts ([`Decoder`]), in
+/// time order.
 fn decode_messages(
     scan: &Scan,
     ours: &HashMap<u16, Channel>,
@@ -347,29 +348,20 @@ fn decode_messages(
         log_time_ns: m.log_time,
         reason,
     };
-    let mut images: HashMap<(Channel, u64, u32), &RawMessage> = HashMap::new();
-    for m in &scan.messages {
-        match ours.get(&m.channel_id) {
-            Some(c @ (Channel::Bits | Channel::Raw)) => {
-                images.insert((*c, m.log_time, m.sequence), m);
-            }
-            Some(_) => {}
-            None if scan.channels.contains_key(&m.channel_id) => {}
-            None => {
-                return Err(bad(
-                    m,
-                    "?",
-                    format!("channel {} was never declared", m.channel_id),
-                ));
-            }
-        }
-    }
+    let mut decoder = Decoder::new();
     let mut records = Vec::new();
-    let mut incomplete = 0;
     let mut stamps = Vec::new();
     for m in &scan.messages {
         let Some(&channel) = ours.get(&m.channel_id) else {
-            continue;
+            if scan.channels.contains_key(&m.channel_id) {
+                // Another program's channel in the file: not ours to read.
+                continue;
+            }
+            return Err(bad(
+                m,
+                "?",
+                format!("channel {} was never declared", m.channel_id),
+            ));
         };
         if channel == Channel::Device {
             let stamp: DeviceStamp = serde_json::from_slice(&m.data)
@@ -377,47 +369,13 @@ fn decode_messages(
             stamps.push(stamp);
             continue;
         }
-        if channel != Channel::Frame {
-            if let Some(r) =
-                decode_record(channel, &m.data).map_err(|e| bad(m, channel.topic(), e))?
-            {
-                records.push(r);
-            }
-            continue;
+        let key = (m.log_time, Some(m.sequence));
+        match decoder.message(channel, key, &m.data) {
+            Ok(record) => records.extend(record),
+            Err(e) => return Err(bad(m, e.channel.topic(), e.reason)),
         }
-        let stamp: FrameStamp =
-            serde_json::from_slice(&m.data).map_err(|e| bad(m, channel.topic(), e.to_string()))?;
-        let part = |c: Channel| images.get(&(c, m.log_time, m.sequence));
-        let (Some(bits), raw) = (part(Channel::Bits), part(Channel::Raw)) else {
-            incomplete += 1;
-            continue;
-        };
-        if stamp.has_raw && raw.is_none() {
-            incomplete += 1;
-            continue;
-        }
-        let image = |msg: &RawMessage, c: Channel| {
-            decode_image(&msg.data, stamp.rows, stamp.cols).map_err(|e| bad(msg, c.topic(), e))
-        };
-        let bits = image(bits, Channel::Bits)?
-            .into_iter()
-            .map(|v| u8::from(v != 0))
-            .collect();
-        let raw = match raw {
-            Some(msg) if stamp.has_raw => Some(image(msg, Channel::Raw)?),
-            _ => None,
-        };
-        records.push(Telemetry::Frame(FrameRecord {
-            t: stamp.t,
-            seq: stamp.seq,
-            rows: stamp.rows,
-            cols: stamp.cols,
-            threshold: stamp.threshold,
-            bits,
-            raw,
-        }));
     }
     records.sort_by(|a, b| a.time().total_cmp(&b.time()));
     stamps.sort_by(|a, b| a.t.total_cmp(&b.t));
-    Ok((records, incomplete, stamps))
+    Ok((records, decoder.incomplete(), stamps))
 }
