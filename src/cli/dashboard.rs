@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow};
 use clap::Args;
+use reorient::live::attach;
 use reorient::runtime::live::{AfterStop, Pace, spawn};
 use reorient::runtime::lockstep::PegSim;
 use reorient::runtime::scenario::{Scenario, Sensing};
@@ -14,7 +15,7 @@ use reorient::tactile::calibration::{
 use reorient::tui::calibration::CalibrationOut;
 use reorient::tui::demo::{Demo, dashboard_scenario};
 use reorient::tui::reach_shading::{ReachSettings, ReachShading};
-use reorient::tui::{App, DashboardError, keys, run_live};
+use reorient::tui::{App, DashboardError, keys, run_attached, run_live};
 
 use super::live_args::{LiveArgs, live_commands};
 use reorient_sensor::protocol::FrameMode;
@@ -40,9 +41,29 @@ use super::session_recording::{RECORDER_CAPACITY, dashboard_toggle, run_metadata
 /// emergency stop (a red banner); `R` asks the loop to reset it. With NO_COLOR set the
 /// images' overlays are drawn as glyphs. Without a terminal it exits 2; SIGTERM and
 /// SIGHUP restore the terminal (exit 128 + the signal).
+///
+/// With --attach ws://HOST:PORT it opens on the live stream of another process or
+/// machine (`reorient run --live`, `dashboard --live`, `scan --live`, `replay --live`)
+/// instead of a simulation of its own: every view as on a local loop. It is read-only
+/// unless that server was started with --live-commands; then pause, target, gains,
+/// threshold and the emergency stop go to its loop. q detaches; the server's loop goes
+/// on. For example, on the rig's machine `reorient run --headless --speed 1 --live
+/// 0.0.0.0:8765 --live-commands`, and on yours `reorient dashboard --attach
+/// ws://RIG:8765`.
 #[derive(Debug, Clone, Args)]
 #[command(after_help = key_help())]
 pub struct DashboardArgs {
+    /// Watch the live stream of a server at URL (ws://HOST:PORT; Foxglove's WebSocket
+    /// protocol, docs/live.md) instead of running a simulation: no local loop.
+    #[arg(
+        long,
+        value_name = "URL",
+        conflicts_with_all = [
+            "speed", "seed", "calibration", "target", "once", "strategy", "record_dir",
+            "live", "live_commands", "live_wait_client",
+        ]
+    )]
+    pub attach: Option<String>,
     /// Simulated seconds per wall-clock second.
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub speed: f64,
@@ -87,6 +108,7 @@ pub struct DashboardArgs {
 impl Default for DashboardArgs {
     fn default() -> Self {
         Self {
+            attach: None,
             speed: 1.0,
             seed: 0,
             calibration: None,
@@ -121,6 +143,9 @@ pub fn require_terminal() -> Result<()> {
 
 /// Open the dashboard until the user quits.
 pub fn run(args: DashboardArgs) -> Result<()> {
+    if let Some(url) = &args.attach {
+        return attach_to(url, &args);
+    }
     // The inputs first, so that a bad one is named even where there is no terminal.
     let given = match &args.target {
         Some(text) => Some(pose(text, "--target")?),
@@ -167,6 +192,19 @@ pub fn run(args: DashboardArgs) -> Result<()> {
         &args.live,
         demo,
     )
+}
+
+/// `--attach URL`: the dashboard on the server's stream. The connection is made first, so
+/// that a server that is not there (or not one of ours) is named even without a terminal.
+fn attach_to(url: &str, args: &DashboardArgs) -> Result<()> {
+    let (handle, telemetry) =
+        attach(url, TELEMETRY_CAPACITY).with_context(|| format!("--attach {url}"))?;
+    require_terminal()?;
+    let mut app = App::live(false, String::new());
+    // `w` writes here, under the --out rules; the sensor's identity is the server's and
+    // unknown here, so the calibration view says what is missing.
+    app.calibration_out = calibration_out(args.out.as_deref(), None, args.force);
+    ended_by_signal(run_attached(app, handle, telemetry)).context("the dashboard failed")
 }
 
 /// Where `w` writes: `explicit` if given, else the file the calibration in force came

@@ -14,8 +14,11 @@
 //! command or field (serde ignores extra fields on the commands without fields, `pause`
 //! and the like: those are obeyed), a number that is not finite, more than [`MAX_COMMAND_BYTES`] — is a
 //! [`CommandError`], which the server counts and otherwise ignores.
+//!
+//! [`command_json`] is the other direction, for a client (`reorient dashboard --attach`):
+//! the same wire definitions, serialized.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::control::Gains;
 use crate::geometry::Pose;
@@ -35,9 +38,15 @@ pub enum CommandError {
     Malformed(String),
     #[error("`{field}` must be finite, got {value}")]
     NotFinite { field: &'static str, value: f64 },
+    /// A loop command the live protocol does not carry (the strategy, the creep
+    /// compensation, the emergency stop's reset, quitting).
+    #[error(
+        "the live protocol carries pause, resume, target, gains, threshold and emergency stop only"
+    )]
+    NotCarried,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(tag = "command", rename_all = "snake_case", deny_unknown_fields)]
 enum Wire {
     Pause,
@@ -50,7 +59,7 @@ enum Wire {
     Gains {
         k_phi: f64,
         k_d: f64,
-        #[serde(default)]
+        #[serde(default, skip_serializing_if = "Option::is_none")]
         k_i: Option<f64>,
     },
     Threshold {
@@ -96,6 +105,31 @@ pub fn parse_command(payload: &[u8]) -> Result<LoopCommand, CommandError> {
     })
 }
 
+/// The JSON message of `command` on [`COMMAND_TOPIC`], as [`parse_command`] reads it.
+pub fn command_json(command: &LoopCommand) -> Result<Vec<u8>, CommandError> {
+    let wire = match command {
+        LoopCommand::Pause => Wire::Pause,
+        LoopCommand::Resume => Wire::Resume,
+        LoopCommand::SetTarget(pose) => Wire::Target {
+            x_mm: pose.position.x,
+            y_mm: pose.position.y,
+            angle_deg: pose.angle.to_degrees(),
+        },
+        LoopCommand::SetGains(g) => Wire::Gains {
+            k_phi: g.k_phi,
+            k_d: g.k_d,
+            k_i: g.k_i,
+        },
+        LoopCommand::SetThreshold(level) => Wire::Threshold { level: *level },
+        LoopCommand::EmergencyStop => Wire::EmergencyStop,
+        LoopCommand::SetStrategy(_)
+        | LoopCommand::SetCreepCompensation(_)
+        | LoopCommand::ResetEmergencyStop
+        | LoopCommand::Quit => return Err(CommandError::NotCarried),
+    };
+    serde_json::to_vec(&wire).map_err(|e| CommandError::Malformed(e.to_string()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -129,6 +163,45 @@ mod tests {
                 k_i: None
             }))
         );
+    }
+
+    #[test]
+    fn each_carried_command_reads_back_as_itself() {
+        let commands = [
+            LoopCommand::Pause,
+            LoopCommand::Resume,
+            LoopCommand::SetTarget(Pose::new(30.0, 28.0, 0.25)),
+            LoopCommand::SetGains(Gains {
+                k_phi: -10.0,
+                k_d: -0.1,
+                k_i: Some(-0.001),
+            }),
+            LoopCommand::SetGains(Gains {
+                k_phi: -8.0,
+                k_d: -0.2,
+                k_i: None,
+            }),
+            LoopCommand::SetThreshold(40),
+            LoopCommand::EmergencyStop,
+        ];
+        for command in commands {
+            let json = command_json(&command).unwrap();
+            match (parse_command(&json).unwrap(), &command) {
+                // Degrees on the wire: the angle comes back within rounding.
+                (LoopCommand::SetTarget(back), LoopCommand::SetTarget(sent)) => {
+                    assert_eq!(back.position, sent.position);
+                    assert!((back.angle - sent.angle).abs() < 1e-15);
+                }
+                (back, sent) => assert_eq!(&back, sent),
+            }
+        }
+        assert_eq!(
+            command_json(&LoopCommand::Pause).unwrap(),
+            br#"{"command":"pause"}"#
+        );
+        for not_carried in [LoopCommand::Quit, LoopCommand::ResetEmergencyStop] {
+            assert_eq!(command_json(&not_carried), Err(CommandError::NotCarried));
+        }
     }
 
     #[test]

@@ -35,6 +35,13 @@ use crate::telemetry::{Telemetry, TelemetrySubscriber};
 
 /// The default address: loopback only.
 pub const DEFAULT_ADDR: &str = "127.0.0.1:8765";
+/// The key of the server's `serverInfo` metadata that says whether it obeys commands
+/// ([`COMMANDS_ACCEPTED`] with `--live-commands`, [`COMMANDS_REFUSED`] without): the
+/// `clientPublish` capability is always on (so that every client message is seen and
+/// counted), so a client learns from this whether its commands would be obeyed.
+pub const COMMANDS_KEY: &str = "reorient.commands";
+pub const COMMANDS_ACCEPTED: &str = "accepted";
+pub const COMMANDS_REFUSED: &str = "refused";
 
 /// How the server runs.
 #[derive(Debug, Clone)]
@@ -210,8 +217,17 @@ fn serve(
     // --live-commands is received, counted as refused, and dropped (rather than rejected
     // by the protocol, unseen).
     let capabilities = [Capability::ClientPublish];
+    let commands = if config.accept_commands {
+        COMMANDS_ACCEPTED
+    } else {
+        COMMANDS_REFUSED
+    };
     let server = WebSocketServer::new()
         .name(format!("reorient {}", env!("CARGO_PKG_VERSION")))
+        .server_info(HashMap::from([(
+            COMMANDS_KEY.to_owned(),
+            commands.to_owned(),
+        )]))
         .bind(config.addr.ip().to_string(), config.addr.port())
         .context(&context)
         .capabilities(capabilities)

@@ -108,6 +108,8 @@ pub struct App {
     /// The reachable centres for the target being typed or moved, and the refusal's
     /// offer (`None`: no shading, targets go to the loop unchecked).
     pub reach: Option<ReachShading>,
+    /// The link to a loop of another process (`--attach`) in words, for the status line.
+    pub link: Option<String>,
 }
 
 impl App {
@@ -137,6 +139,7 @@ impl App {
             plain: super::heatmap::colours_off(),
             demo: super::demo::Demo::default(),
             reach: None,
+            link: None,
         }
     }
 

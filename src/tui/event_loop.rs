@@ -9,6 +9,11 @@
 //! whose panic hook restores it before the panic is reported; the normal and the error
 //! paths restore it with `ratatui::restore`, and so does an ending signal (SIGTERM,
 //! SIGHUP, SIGINT: [`super::signals`]), which ends the loop as `q` does.
+//!
+//! The loop is watched through a [`LoopLink`] and a telemetry subscription: the local
+//! loop's handle and its bus ([`run_live`]), or a live server attached to over the
+//! network ([`run_attached`]: [`crate::live::attach`], whose client thread publishes the
+//! decoded records on a bus of its own). Everything else is the same.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -24,6 +29,8 @@ use super::app::{App, Effect};
 use super::notice::Tone;
 use super::signals::{CaughtSignals, signal_name};
 use super::view::draw;
+use super::words::command_words;
+use crate::live::{AttachHandle, Link};
 use crate::runtime::live::LiveHandle;
 use crate::telemetry::{LoopCommand, Telemetry, TelemetrySubscriber};
 
@@ -59,9 +66,75 @@ impl From<std::convert::Infallible> for DashboardError {
     }
 }
 
+/// How the dashboard commands the loop it watches.
+pub trait LoopLink {
+    /// Hand `command` to the loop; why not, when it was not sent.
+    fn command(&self, command: &LoopCommand) -> Result<(), String>;
+    /// The commands the loop refused since last asked, with the reason.
+    fn refusals(&self) -> Vec<String>;
+    /// The link in words for the status line, when the loop is not this process's.
+    fn words(&self) -> Option<String> {
+        None
+    }
+    /// What is said when the telemetry stream ends.
+    fn ended(&self) -> String {
+        "the loop has ended; q quits".into()
+    }
+}
+
+impl LoopLink for LiveHandle {
+    fn command(&self, command: &LoopCommand) -> Result<(), String> {
+        if self.send(command.clone()) {
+            Ok(())
+        } else {
+            Err("the loop has ended: the command was not sent".into())
+        }
+    }
+
+    fn refusals(&self) -> Vec<String> {
+        LiveHandle::refusals(self)
+    }
+}
+
+/// A server attached to: its loop is another process's, so quitting the dashboard only
+/// detaches (`Quit` is not sent), and the loop's refusals come back as its telemetry.
+impl LoopLink for AttachHandle {
+    fn command(&self, command: &LoopCommand) -> Result<(), String> {
+        match command {
+            LoopCommand::Quit => Ok(()),
+            other => self.send(other),
+        }
+    }
+
+    fn refusals(&self) -> Vec<String> {
+        Vec::new()
+    }
+
+    fn words(&self) -> Option<String> {
+        let c = self.counters();
+        let records = c.records.load(Ordering::Relaxed);
+        let ignored = c.ignored.load(Ordering::Relaxed);
+        Some(match self.link() {
+            Link::Attached { commands, .. } => format!(
+                "attached {}{} · {records} records, {ignored} ignored",
+                self.url(),
+                if commands { "" } else { " (read-only)" }
+            ),
+            Link::Disconnected(why) => format!("disconnected: {why}"),
+        })
+    }
+
+    fn ended(&self) -> String {
+        match self.link() {
+            Link::Disconnected(why) => format!("disconnected: {why}; q quits"),
+            Link::Attached { .. } => "the stream has ended; q quits".into(),
+        }
+    }
+}
+
 /// The loop being watched.
 struct Watched<'a> {
-    handle: &'a LiveHandle,
+    link: &'a dyn LoopLink,
     telemetry: &'a TelemetrySubscriber<Telemetry>,
 }
 
@@ -74,13 +147,31 @@ pub fn run_live(
     recorder: Option<RecordToggle>,
 ) -> Result<(), DashboardError> {
     let watched = Watched {
-        handle: &handle,
+        link: &handle,
         telemetry: &telemetry,
     };
     let result = with_terminal(|terminal| run(terminal, app, Some(watched), recorder));
     handle.send(LoopCommand::Quit);
     let ended = handle.wait().map(|_| ()).map_err(DashboardError::Loop);
     result.and(ended)
+}
+
+/// Run the dashboard on a live server attached to (`reorient dashboard --attach`) until
+/// the user quits; then detach (the server's loop goes on). The terminal is restored
+/// whatever happens.
+pub fn run_attached(
+    mut app: App,
+    handle: AttachHandle,
+    telemetry: TelemetrySubscriber<Telemetry>,
+) -> Result<(), DashboardError> {
+    app.link = handle.words();
+    let watched = Watched {
+        link: &handle,
+        telemetry: &telemetry,
+    };
+    let result = with_terminal(|terminal| run(terminal, app, Some(watched), None));
+    drop(handle);
+    result
 }
 
 /// The dashboard's event loop on `handle`'s loop, drawn on any ratatui backend with the
@@ -99,7 +190,10 @@ where
     B: Backend,
     DashboardError: From<B::Error>,
 {
-    let watched = Watched { handle, telemetry };
+    let watched = Watched {
+        link: handle,
+        telemetry,
+    };
     select_loop(
         terminal,
         &mut app,
@@ -224,7 +318,12 @@ where
                         }
                     }
                     Err(_) => {
-                        app.say(Tone::Warning, "the loop has ended; q quits");
+                        let words = watched.map_or_else(
+                            || "the loop has ended; q quits".to_owned(),
+                            |w| w.link.ended(),
+                        );
+                        app.say(Tone::Warning, words);
+                        app.link = watched.and_then(|w| w.link.words());
                         telemetry = never();
                     }
                 }
@@ -259,10 +358,13 @@ where
 fn on_tick(app: &mut App, watched: Option<&Watched>, wall: Duration) -> bool {
     let mut changed = false;
     if let Some(w) = watched {
-        for refusal in w.handle.refusals() {
+        for refusal in w.link.refusals() {
             app.notices.refused(&refusal);
             changed = true;
         }
+        let words = w.link.words();
+        changed |= words != app.link;
+        app.link = words;
         let dropped = w.telemetry.dropped();
         changed |= dropped != app.telemetry_dropped;
         app.telemetry_dropped = dropped;
@@ -284,11 +386,13 @@ fn carry_out(
         match effect {
             Effect::Send(command) => {
                 if let Some(w) = watched
-                    && !w.handle.send(command)
+                    && let Err(why) = w.link.command(&command)
                 {
+                    // Not sent: no confirmation is to be waited for.
+                    app.notices.withdraw(&command);
                     app.say(
                         Tone::Refused,
-                        "the loop has ended: the command was not sent",
+                        format!("{} refused: {why}", command_words(&command)),
                     );
                 }
             }

@@ -50,5 +50,5 @@ pub mod view;
 pub mod words;
 
 pub use app::{App, Effect, View};
-pub use event_loop::{DashboardError, RecordToggle, run_live, run_replay};
+pub use event_loop::{DashboardError, LoopLink, RecordToggle, run_attached, run_live, run_replay};
 pub use view::draw;

@@ -129,6 +129,12 @@ impl Notices {
         }
     }
 
+    /// `command` was not sent after all: stop waiting for its confirmation.
+    pub fn withdraw(&mut self, command: &LoopCommand) {
+        let kind = command_kind(command);
+        self.pending.retain(|a| command_kind(&a.command) != kind);
+    }
+
     /// The asked command of this kind, if one is waiting.
     pub fn asked(&self, kind: &str) -> Option<&LoopCommand> {
         self.pending

@@ -36,6 +36,7 @@ pub fn status_lines(app: &App) -> Vec<Line<'static>> {
         }
         None => parts.push("no status yet".into()),
     }
+    ours.extend(app.link.clone());
     ours.push(format!("telemetry lost {}", app.telemetry_dropped));
     ours.push(match &app.recording {
         Recording::Unavailable => "rec unavailable".into(),
