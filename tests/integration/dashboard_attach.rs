@@ -72,13 +72,15 @@ fn state_is(screen: &str, state: &str) -> bool {
     })
 }
 
-/// The states panel's lines (φ, d, h, θ) of a screen.
+/// The states panel's lines of φ and θ with their values (the panel's, not the charts':
+/// `φ  -77.78°   d    0.42 mm`), once a cycle has been drawn.
 fn states(screen: &str) -> Vec<String> {
     screen
         .lines()
         .filter_map(|l| {
-            let at = l.find("φ ").or_else(|| l.find("θ "))?;
-            Some(l[at..].chars().take(30).collect())
+            let at = l.find("│φ ").or_else(|| l.find("│θ "))?;
+            let line: String = l[at..].chars().take(30).collect();
+            line.contains('°').then_some(line)
         })
         .collect()
 }
@@ -88,16 +90,14 @@ fn an_attached_dashboard_shows_the_run_and_refuses_commands_without_live_command
     let dir = tempfile::tempdir().unwrap();
     let (mut run, url, stderr) = spawn_run("0.5", &[]);
     let tmux = attached(dir.path(), "attach-ro", &url);
-    let first = tmux.wait_for("the live view with states", |s| {
-        s.contains(" states ") && s.contains("φ ") && s.contains(&format!("attached {url}"))
+    // The contact image drawn (taxels in contact are half blocks) and the states shown.
+    let first = tmux.wait_for("the contact image and the states", |s| {
+        s.contains("contact image and pose")
+            && s.matches('▀').count() + s.matches('▄').count() > 100
+            && !states(s).is_empty()
+            && s.contains(&format!("attached {url}"))
     });
     assert!(first.contains("(read-only)"), "{first}");
-    // The contact image is drawn: taxels in contact are half blocks.
-    assert!(first.contains("contact image and pose"), "{first}");
-    assert!(
-        first.matches('▀').count() + first.matches('▄').count() > 100,
-        "{first}"
-    );
     let before = states(&first);
     let later = tmux.wait_for("the states to change", |s| states(s) != before);
     assert!(!states(&later).is_empty(), "{later}");
