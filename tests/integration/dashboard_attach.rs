@@ -9,7 +9,6 @@
 //! --attach conflicts with the local loop's flags, and a server that is not there is
 //! named (exit 2) before the terminal is needed.
 
-use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Child, Stdio};
 
@@ -20,7 +19,8 @@ use crate::common::tmux::Tmux;
 /// starts once a client has subscribed to every channel, on a port of the system's
 /// choosing; the child, its address and its stderr (read on a thread to the end).
 fn spawn_run(speed: &str, extra: &[&str]) -> (Child, String, std::thread::JoinHandle<String>) {
-    let mut child = common::reorient_command()
+    let mut command = common::reorient_command();
+    command
         .args([
             "run",
             "--headless",
@@ -38,24 +38,8 @@ fn spawn_run(speed: &str, extra: &[&str]) -> (Child, String, std::thread::JoinHa
             "--live-wait-client",
         ])
         .args(extra)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let stderr = child.stderr.take().unwrap();
-    let mut lines = BufReader::new(stderr).lines();
-    let url = loop {
-        let line = lines
-            .next()
-            .expect("the run ended before it said where")
-            .unwrap();
-        if let Some(url) = line.strip_prefix("live on ") {
-            break url.to_owned();
-        }
-    };
-    let rest =
-        std::thread::spawn(move || lines.map_while(Result::ok).collect::<Vec<_>>().join("\n"));
-    (child, url, rest)
+        .stdout(Stdio::null());
+    common::spawn_live_reading_url(command)
 }
 
 fn attached(dir: &Path, label: &str, url: &str) -> Tmux {

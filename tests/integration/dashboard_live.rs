@@ -9,29 +9,17 @@ use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use ratatui::style::Color;
 
-use reorient::geometry::Pose;
-
 use reorient::plan::Strategy;
 use reorient::plan::targets::{TargetSpec, seeded_target_in};
 use reorient::runtime::lockstep::PegSim;
-use reorient::runtime::scenario::{Scenario, Sensing};
-use reorient::scan::sim::SimConfig;
 use reorient::telemetry::{LoopCommand, Telemetry};
 use reorient::tui::demo::{COUNTDOWN_S, Demo};
 use reorient::tui::notice::{INFO_LIFETIME_S, Tone};
 use reorient::tui::{App, Effect, draw};
-use reorient_sensor::protocol::FrameMode;
 
-/// A seeded tactile push of 4 mm along the peg's axis, with raw levels.
+/// The raw-level axial push the dashboard and live tests share.
 fn sim() -> PegSim {
-    let mut config = Scenario {
-        sensing: Sensing::Tactile(SimConfig::seeded(3)),
-        frame_mode: FrameMode::Raw,
-        ..Scenario::default()
-    };
-    config.reorient.strategy = Strategy::OneStep;
-    config.target = Pose::new(config.start.position.x + 4.0, config.start.position.y, 0.0);
-    PegSim::new(config).unwrap()
+    crate::common::raw_axial_push_sim()
 }
 
 /// The records of up to `cycles` control periods of `sim` (fewer if it stops).

@@ -10,11 +10,8 @@ use ratatui::layout::Rect;
 use ratatui::style::Color;
 use ratatui::widgets::Widget;
 
-use reorient::geometry::Pose;
-
 use reorient::plan::Strategy;
 use reorient::runtime::lockstep::PegSim;
-use reorient::runtime::scenario::{Scenario, Sensing};
 use reorient::scan::sim::SimConfig;
 use reorient::tactile::calibration::file::CreepCalibration;
 use reorient::tactile::calibration::{Calibration, SensorIdentity};
@@ -24,18 +21,10 @@ use reorient::tui::heatmap::{
     AXIS, CENTROID, EDGE, HeatMap, OFF, ON, contact_colours, level_colour, raw_colours,
 };
 use reorient::tui::{App, Effect, View, draw};
-use reorient_sensor::protocol::FrameMode;
 
-/// A seeded tactile push of 4 mm along the peg's axis, with raw levels.
+/// The raw-level axial push the dashboard and live tests share.
 fn sim() -> PegSim {
-    let mut config = Scenario {
-        sensing: Sensing::Tactile(SimConfig::seeded(3)),
-        frame_mode: FrameMode::Raw,
-        ..Scenario::default()
-    };
-    config.reorient.strategy = Strategy::OneStep;
-    config.target = Pose::new(config.start.position.x + 4.0, config.start.position.y, 0.0);
-    PegSim::new(config).unwrap()
+    crate::common::raw_axial_push_sim()
 }
 
 /// The records of `cycles` control periods of `sim`, with `command` obeyed first.

@@ -14,29 +14,18 @@ use std::time::{Duration, Instant};
 
 use reorient::geometry::Pose;
 use reorient::live::{ClientError, Link, LiveConfig, attach, start};
-use reorient::plan::Strategy;
 use reorient::runtime::lockstep::PegSim;
-use reorient::runtime::scenario::{Scenario, Sensing};
-use reorient::scan::sim::SimConfig;
 use reorient::telemetry::records::StatusRecord;
 use reorient::telemetry::{LoopCommand, Telemetry, TelemetrySubscriber};
-use reorient_sensor::protocol::FrameMode;
 use serde_json::json;
 use tungstenite::http::HeaderValue;
 use tungstenite::{Message, WebSocket};
 
 const WAIT: Duration = Duration::from_secs(30);
 
-/// A seeded push with raw levels, so that every channel of a frame is exercised.
+/// The raw-level axial push the dashboard and live tests share.
 fn sim() -> PegSim {
-    let mut config = Scenario {
-        sensing: Sensing::Tactile(SimConfig::seeded(3)),
-        frame_mode: FrameMode::Raw,
-        ..Scenario::default()
-    };
-    config.reorient.strategy = Strategy::OneStep;
-    config.target = Pose::new(config.start.position.x + 4.0, config.start.position.y, 0.0);
-    PegSim::new(config).unwrap()
+    crate::common::raw_axial_push_sim()
 }
 
 /// Up to `n` records, waiting at most [`WAIT`] in all.

@@ -11,7 +11,6 @@
 
 use crate::common;
 use std::collections::BTreeMap;
-use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 
@@ -70,28 +69,12 @@ const RUN: [&str; 9] = [
 /// Start `reorient` with `args` and the live server on a port of the system's choosing;
 /// the child and the address it printed.
 fn spawn_live(args: &[&str]) -> (Child, String, std::thread::JoinHandle<String>) {
-    let mut child = common::reorient_command()
+    let mut command = common::reorient_command();
+    command
         .args(args)
         .args(["--live", "127.0.0.1:0"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let stderr = child.stderr.take().unwrap();
-    let mut lines = BufReader::new(stderr).lines();
-    let addr = loop {
-        let line = lines
-            .next()
-            .expect("the run ended before it said where")
-            .unwrap();
-        if let Some(url) = line.strip_prefix("live on ") {
-            break url.to_owned();
-        }
-    };
-    // Keep draining stderr so the child never blocks on it; the rest of it, at the end.
-    let rest =
-        std::thread::spawn(move || lines.map_while(Result::ok).collect::<Vec<_>>().join("\n"));
-    (child, addr, rest)
+        .stdout(Stdio::piped());
+    common::spawn_live_reading_url(command)
 }
 
 fn client(url: &str, extra: &[&str]) -> Child {

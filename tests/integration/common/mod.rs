@@ -166,3 +166,45 @@ pub fn reorient_within(args: impl CliArgs, limit: std::time::Duration) -> Result
         stderr: stderr.join().unwrap_or_default(),
     })
 }
+
+/// Spawn `command` (a `reorient … --live ADDR` whose stderr is piped) and read its stderr
+/// up to the line `live on URL`: the child, the URL, and a thread that drains the rest
+/// of stderr (so that the child never blocks on it) and returns it at the end.
+pub fn spawn_live_reading_url(
+    mut command: Command,
+) -> (std::process::Child, String, std::thread::JoinHandle<String>) {
+    use std::io::{BufRead, BufReader};
+    let mut child = command
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the reorient binary starts");
+    let stderr = child.stderr.take().expect("stderr is piped");
+    let mut lines = BufReader::new(stderr).lines();
+    let url = loop {
+        let line = lines
+            .next()
+            .expect("the run ended before it said where")
+            .expect("stderr reads");
+        if let Some(url) = line.strip_prefix("live on ") {
+            break url.to_owned();
+        }
+    };
+    let rest =
+        std::thread::spawn(move || lines.map_while(Result::ok).collect::<Vec<_>>().join("\n"));
+    (child, url, rest)
+}
+
+/// A seeded tactile push of 4 mm along the peg's axis with raw levels (so that every
+/// channel of a frame is exercised), by the one-step strategy, in the lockstep simulation.
+pub fn raw_axial_push_sim() -> reorient::runtime::lockstep::PegSim {
+    use reorient::runtime::scenario::{Scenario, Sensing};
+    let mut config = Scenario {
+        sensing: Sensing::Tactile(reorient::scan::sim::SimConfig::seeded(3)),
+        frame_mode: reorient_sensor::protocol::FrameMode::Raw,
+        ..Scenario::default()
+    };
+    config.reorient.strategy = reorient::plan::Strategy::OneStep;
+    config.target =
+        reorient::geometry::Pose::new(config.start.position.x + 4.0, config.start.position.y, 0.0);
+    reorient::runtime::lockstep::PegSim::new(config).expect("the simulation starts")
+}
